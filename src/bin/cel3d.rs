@@ -1,0 +1,139 @@
+//! `cel3d` runner: `cel3d run SCENE.toml [--out DIR] [--threads N]`.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use cel3d::error::CelError;
+use cel3d::scene;
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cel3d", version, about = "3D coupled Eulerian-Lagrangian hydrocode (SI units)")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Run a scene file; writes fields_<cycle>.h5, fields.xmf, history.csv, summary.json.
+    Run {
+        /// Scene file (TOML, docs/SCENES.md).
+        scene: PathBuf,
+        /// Output directory (overrides the scene's output.dir).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Threads (overrides the scene; default CEL_NUM_THREADS or all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar or progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Run { scene, out, threads, quiet } => match run(scene, out, threads, quiet) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("cel3d: error: {e}");
+                ExitCode::from(2)
+            }
+        },
+    }
+}
+
+fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool) -> Result<(), CelError> {
+    let (mut sim, spec) = scene::load(&path)?;
+    if let Some(t) = threads {
+        sim.threads = t;
+    }
+    let dir = out.unwrap_or(spec.output_dir.clone());
+    let cells = sim.cells()?;
+    let ncell: usize = cells.iter().product();
+    let mem = ncell as f64 * cel3d::fields::bytes_per_cell(&sim.materials) as f64 / (1 << 20) as f64;
+    eprintln!(
+        "cel3d {} | scene {} ({}) | {}x{}x{} = {} cells | materials: {} | threads {} | fields ~{:.0} MiB | output {}",
+        cel3d::VERSION,
+        path.display(),
+        spec.title,
+        cells[0],
+        cells[1],
+        cells[2],
+        ncell,
+        sim.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "),
+        cel3d::sim::resolve_threads(sim.threads),
+        mem,
+        dir.display()
+    );
+    sim.initialize()?;
+    let bar = if !quiet && std::io::stderr().is_terminal() {
+        let b = indicatif::ProgressBar::new(1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% t={msg} eta {eta}").unwrap_or(indicatif::ProgressStyle::default_bar()),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let wall = Instant::now();
+    let mut last_line = Instant::now();
+    let mut next_out = spec.every_time.unwrap_or(f64::INFINITY);
+    loop {
+        let (t, cycle) = {
+            let s = sim.running("run")?;
+            (s.time, s.cycle)
+        };
+        if t >= spec.end_time * (1.0 - 1e-12) || spec.max_cycles.is_some_and(|m| cycle >= m) {
+            break;
+        }
+        let target = spec.end_time.min(next_out);
+        sim.step(target - t)?;
+        let s = sim.running("run")?;
+        let (t, cycle, dt) = (s.time, s.cycle, s.dt_last);
+        if let Some(b) = &bar {
+            b.set_position((1000.0 * t / spec.end_time) as u64);
+            b.set_message(format!("{t:.4e} s cycle {cycle} dt {dt:.3e}"));
+        } else if !quiet && last_line.elapsed().as_secs_f64() > 2.0 {
+            let frac = t / spec.end_time;
+            let el = wall.elapsed().as_secs_f64();
+            eprintln!("cycle {cycle:>7}  t = {t:.5e} s  dt = {dt:.3e} s  {:5.1}%  eta {:.0} s", 100.0 * frac, el / frac.max(1e-12) - el);
+            last_line = Instant::now();
+        }
+        let due_time = t >= next_out * (1.0 - 1e-12);
+        let due_cycle = spec.every_cycles.is_some_and(|n| cycle % n == 0);
+        if due_time || due_cycle {
+            sim.write_output(&dir)?;
+            if due_time {
+                next_out += spec.every_time.unwrap();
+            }
+        }
+    }
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    sim.write_output(&dir)?;
+    let s = sim.running("run")?;
+    let pool = sim.pool.as_ref().unwrap();
+    let t = pool.install(|| s.totals());
+    let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
+    eprintln!(
+        "done: t = {:.6e} s, {} cycles, {:.2} s wall, {:.3e} cell-updates/s | mass error {:.2e} | energy error {:.2e} | output in {}",
+        s.time,
+        s.cycle,
+        sim.wall_seconds,
+        ncell as f64 * s.cycle as f64 / sim.wall_seconds.max(1e-12),
+        rel(t.mass, s.initial.mass),
+        rel(t.total_energy(), s.initial.total_energy()),
+        dir.display()
+    );
+    let total: f64 = s.timers.iter().sum();
+    for (k, v) in cel3d::driver::KERNELS.iter().zip(s.timers) {
+        eprintln!("  {k:<12} {v:8.3} s  {:5.1}%", 100.0 * v / total.max(1e-12));
+    }
+    Ok(())
+}

@@ -1,0 +1,346 @@
+//! The time-step driver: the whole algorithm of one cycle reads as the sequence of kernels
+//! (as CloverLeaf's hydro.f90 does), with the halo refreshes each kernel needs declared here,
+//! the stable time step, the per-kernel timers and the after-step health check.
+//!
+//! One cycle: eos -> viscosity -> dt -> PdV predictor -> eos at the half step -> accelerate ->
+//! flux_calc -> PdV corrector -> remap sweeps (x, y, z on even cycles, z, y, x on odd ones), each
+//! sweep = advec_cell + advec_mom (+ kinetic energy fix).
+
+use std::time::Instant;
+
+use crate::error::{CelError, Result, Status};
+use crate::fields::Fields;
+use crate::kernels::halo::{self, Boundaries, CELL, NODE, face};
+use crate::kernels::summary::Totals;
+use crate::kernels::viscosity::ViscosityCoefficients;
+use crate::kernels::{accelerate, advec_cell, advec_mom, calc_dt, eos, flux_calc, pdv, summary, viscosity};
+use crate::materials::{Material, Model};
+use crate::mesh::Grid;
+
+/// Kernel names, in the order of the timer table.
+pub const KERNELS: [&str; 9] =
+    ["eos", "viscosity", "calc_dt", "pdv", "accelerate", "flux_calc", "advec_cell", "advec_mom", "halo+check"];
+
+/// Numerical controls of the run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Controls {
+    /// CFL number (0, 1).
+    pub cfl: f64,
+    /// Largest ratio dt(n+1)/dt(n).
+    pub dt_growth: f64,
+    /// First step as a fraction of the stable step.
+    pub dt_initial_fraction: f64,
+    /// A step below this fraction of the first step is reported as a collapse.
+    pub dt_min_fraction: f64,
+    /// Upper bound on any step, s.
+    pub dt_max: f64,
+    /// Artificial viscosity coefficients.
+    pub viscosity: ViscosityCoefficients,
+    /// Return the kinetic energy lost by the momentum remap to internal energy.
+    pub kinetic_energy_fix: bool,
+}
+
+impl Default for Controls {
+    fn default() -> Self {
+        Controls {
+            cfl: 0.5,
+            dt_growth: 1.1,
+            dt_initial_fraction: 0.1,
+            dt_min_fraction: 1e-6,
+            dt_max: f64::INFINITY,
+            viscosity: ViscosityCoefficients::default(),
+            kinetic_energy_fix: true,
+        }
+    }
+}
+
+/// Solver state of an initialised simulation.
+pub struct Solver {
+    /// The padded local box.
+    pub grid: Grid,
+    /// Field arrays.
+    pub fields: Fields,
+    /// Declared materials.
+    pub materials: Vec<Material>,
+    /// Models, indexed like `materials` (kernels take these).
+    pub models: Vec<Model>,
+    /// Fuzzy-remap priority groups (highest priority first).
+    pub groups: Vec<Vec<usize>>,
+    /// Boundary kinds.
+    pub bc: Boundaries,
+    /// Numerical controls.
+    pub controls: Controls,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Completed cycles.
+    pub cycle: u64,
+    /// Last step taken, s (0 before the first).
+    pub dt_last: f64,
+    /// First step taken, s.
+    pub dt_first: f64,
+    /// Totals at initialisation.
+    pub initial: Totals,
+    /// Seconds spent per kernel (see [`KERNELS`]).
+    pub timers: [f64; 9],
+    /// Largest initial specific internal energy per material (scale of the negativity test).
+    pub sie_scale: Vec<f64>,
+    /// Kinetic energy the remap created where no internal energy could pay for it (J, summed
+    /// over the run): the one source of total-energy error besides round-off and boundaries.
+    pub energy_unbalanced: f64,
+}
+
+macro_rules! timed {
+    ($self:ident, $slot:expr, $e:expr) => {{
+        let t0 = Instant::now();
+        let r = $e;
+        $self.timers[$slot] += t0.elapsed().as_secs_f64();
+        r
+    }};
+}
+
+impl Solver {
+    /// True when any material has mass (otherwise stepping only advances the clock).
+    fn has_mass(&self) -> bool {
+        self.materials.iter().any(|m| !m.is_void())
+    }
+
+    /// Refreshes ghosts of the material state arrays.
+    fn halo_materials(&mut self) {
+        let (g, bc) = (&self.grid, &self.bc);
+        for mf in &mut self.fields.mats {
+            halo::fill(g, &mut mf.vf, CELL, None, bc);
+            halo::fill(g, &mut mf.density, CELL, None, bc);
+            halo::fill(g, &mut mf.sie, CELL, None, bc);
+        }
+    }
+
+    fn halo_velocity(&mut self, which1: bool) {
+        let (g, bc) = (&self.grid, &self.bc);
+        let v = if which1 { &mut self.fields.velocity1 } else { &mut self.fields.velocity0 };
+        for (d, a) in v.iter_mut().enumerate() {
+            halo::fill(g, a, NODE, Some(d), bc);
+        }
+    }
+
+    /// Mixture density/pressure/sound speed of the interior, ghosts refreshed.
+    pub fn update_eos(&mut self) {
+        let f = &mut self.fields;
+        eos::update(&self.grid, &self.models, &f.mats, &mut f.density, &mut f.pressure, &mut f.sound_speed);
+        for a in [&mut f.density, &mut f.pressure, &mut f.sound_speed] {
+            halo::fill(&self.grid, a, CELL, None, &self.bc);
+        }
+    }
+
+    /// Stable step from the current state (eos and viscosity must be current), CFL applied.
+    pub fn stable_dt(&self) -> f64 {
+        let f = &self.fields;
+        let raw = calc_dt::stable(&self.grid, &f.density, &f.sound_speed, &f.viscosity, &f.velocity0);
+        (self.controls.cfl * raw).min(self.controls.dt_max)
+    }
+
+    /// Prepares a step: eos, viscosity and the stable step (with the growth limit). Returns the
+    /// step the solver would take, before any cap from the caller.
+    pub fn prepare(&mut self) -> f64 {
+        if !self.has_mass() {
+            return self.controls.dt_max;
+        }
+        timed!(self, 0, self.update_eos());
+        timed!(self, 1, {
+            let f = &mut self.fields;
+            viscosity::update(&self.grid, self.controls.viscosity, &f.density, &f.sound_speed, &f.velocity0, &mut f.viscosity);
+            for a in f.viscosity.iter_mut() {
+                halo::fill(&self.grid, a, CELL, None, &self.bc);
+            }
+        });
+        let mut dt = timed!(self, 2, self.stable_dt());
+        if self.dt_last > 0.0 {
+            dt = dt.min(self.controls.dt_growth * self.dt_last);
+        } else {
+            dt *= self.controls.dt_initial_fraction;
+        }
+        dt
+    }
+
+    /// Advances one cycle with step `dt` (from [`Solver::prepare`], possibly reduced).
+    pub fn advance(&mut self, dt: f64) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(CelError::new(Status::ErrUnstable, format!("cycle {}: time step {dt} is not positive and finite", self.cycle)));
+        }
+        if self.has_mass() {
+            self.lagrange(dt);
+            self.remap();
+            timed!(self, 8, self.check(dt))?;
+        }
+        std::mem::swap(&mut self.fields.velocity0, &mut self.fields.velocity1);
+        if self.dt_first == 0.0 {
+            self.dt_first = dt;
+        }
+        self.dt_last = dt;
+        self.time += dt;
+        self.cycle += 1;
+        Ok(())
+    }
+
+    fn lagrange(&mut self, dt: f64) {
+        let (g, bc) = (&self.grid, &self.bc);
+        let f = &mut self.fields;
+        timed!(self, 3, {
+            pdv::predict(g, dt, &self.models, &f.mats, &f.velocity0, &f.viscosity, &mut f.pressure);
+            halo::fill(g, &mut f.pressure, CELL, None, bc);
+        });
+        timed!(self, 4, {
+            accelerate::update(g, dt, &f.density, &f.pressure, &f.viscosity, &f.velocity0, &mut f.velocity1, bc);
+            for (d, a) in f.velocity1.iter_mut().enumerate() {
+                halo::fill(g, a, NODE, Some(d), bc);
+            }
+        });
+        timed!(self, 5, flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux));
+        timed!(self, 3, pdv::correct(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.volume_flux, &f.viscosity));
+    }
+
+    fn remap(&mut self) {
+        let order: [usize; 3] = if self.cycle % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] };
+        let mut remaining = [true; 3];
+        for &dir in &order {
+            timed!(self, 8, self.halo_materials());
+            timed!(self, 6, {
+                let (g, bc) = (&self.grid, &self.bc);
+                let f = &mut self.fields;
+                advec_cell::volumes(g, dir, remaining, &f.volume_flux, &mut f.pre_volume, &mut f.post_volume);
+                advec_cell::fluxes(g, dir, &self.groups, &f.mats, &f.volume_flux[dir], &f.pre_volume, &mut f.mat_flux, &mut f.mass_flux);
+                advec_cell::update(g, dir, &mut f.mats, &f.mat_flux, &f.pre_volume, &f.post_volume, &mut f.cell_mass);
+                halo::fill(g, &mut f.cell_mass, CELL, None, bc);
+                halo::fill(g, &mut f.mass_flux, face(dir), Some(dir), bc);
+            });
+            timed!(self, 8, self.halo_velocity(true));
+            timed!(self, 7, {
+                let (g, bc) = (&self.grid, &self.bc);
+                let f = &mut self.fields;
+                advec_mom::node_mass(g, dir, &f.mass_flux, &f.cell_mass, &mut f.node_flux, &mut f.node_mass_pre, &mut f.node_mass_post);
+                advec_mom::update(
+                    g,
+                    dir,
+                    &f.node_flux,
+                    &f.node_mass_pre,
+                    &f.node_mass_post,
+                    &mut f.velocity1,
+                    &mut f.momentum_flux,
+                    &mut f.kinetic_flux,
+                    &mut f.kinetic_defect,
+                    bc,
+                );
+                if self.controls.kinetic_energy_fix {
+                    self.energy_unbalanced += advec_mom::kinetic_energy_fix(g, &mut f.mats, &f.cell_mass, &f.node_mass_post, &f.kinetic_defect);
+                }
+            });
+            remaining[dir] = false;
+        }
+        self.halo_velocity(true);
+    }
+
+    /// Health check after a step: NaN/Inf, negative density or energy beyond round-off, volume
+    /// fractions outside [0, 1], collapsing time step. Names cycle, time, cell, material, field.
+    fn check(&self, dt: f64) -> Result<()> {
+        let g = &self.grid;
+        let gh = crate::mesh::GHOST;
+        let fail = |c: usize, mat: &str, field: &str, v: f64| {
+            let s = g.cstride();
+            let (k, r) = (c / s[2], c % s[2]);
+            let (j, i) = (r / s[1], r % s[1]);
+            CelError::new(
+                Status::ErrUnstable,
+                format!(
+                    "unstable at cycle {} (t = {:.6e} s): cell ({}, {}, {}) material '{}' field '{}' = {v:e}",
+                    self.cycle + 1,
+                    self.time + dt,
+                    i - gh,
+                    j - gh,
+                    k - gh,
+                    mat,
+                    field
+                ),
+            )
+        };
+        if self.dt_first > 0.0 && dt < self.controls.dt_min_fraction * self.dt_first {
+            return Err(CelError::new(
+                Status::ErrUnstable,
+                format!("unstable at cycle {}: time step collapsed to {dt:e} s (first step {:e} s)", self.cycle + 1, self.dt_first),
+            ));
+        }
+        let bad = crate::par::plane_min(g.irange(2), |k| {
+            let mut first = f64::INFINITY;
+            crate::kernels::interior_plane(g, k, |i, j, k| {
+                if first < f64::INFINITY {
+                    return;
+                }
+                let c = g.c(i, j, k);
+                let mut sum = 0.0;
+                for (m, mf) in self.fields.mats.iter().enumerate() {
+                    let f = mf.vf_at(c);
+                    sum += f;
+                    let bad_vf = !(f >= -1e-12 && f <= 1.0 + 1e-12);
+                    let bad_state = !mf.is_void()
+                        && f > 0.0
+                        && (!(mf.density[c] >= 0.0 && mf.density[c].is_finite())
+                            || !(mf.sie[c] >= -1e-9 * self.sie_scale[m] - 1e-300 && mf.sie[c].is_finite()));
+                    if bad_vf || bad_state {
+                        first = c as f64;
+                        return;
+                    }
+                }
+                if (sum - 1.0).abs() > 1e-9 {
+                    first = c as f64;
+                }
+            });
+            first
+        });
+        if bad < f64::INFINITY {
+            let c = bad as usize;
+            let mut sum = 0.0;
+            for (m, mf) in self.fields.mats.iter().enumerate() {
+                let name = &self.materials[m].name;
+                let f = mf.vf_at(c);
+                sum += f;
+                if !(f >= -1e-12 && f <= 1.0 + 1e-12) {
+                    return Err(fail(c, name, "volume_fraction", f));
+                }
+                if !mf.is_void() && f > 0.0 {
+                    if !(mf.density[c] >= 0.0 && mf.density[c].is_finite()) {
+                        return Err(fail(c, name, "density", mf.density[c]));
+                    }
+                    if !(mf.sie[c].is_finite() && mf.sie[c] >= -1e-9 * self.sie_scale[m] - 1e-300) {
+                        return Err(fail(c, name, "sie", mf.sie[c]));
+                    }
+                }
+            }
+            return Err(fail(c, "(all)", "volume_fraction_sum", sum));
+        }
+        // Velocities: a NaN anywhere poisons everything downstream.
+        for d in 0..3 {
+            if let Some(n) = self.fields.velocity1[d].iter().position(|v| !v.is_finite()) {
+                let s = g.nstride();
+                let (k, r) = (n / s[2], n % s[2]);
+                let (j, i) = (r / s[1], r % s[1]);
+                return Err(CelError::new(
+                    Status::ErrUnstable,
+                    format!(
+                        "unstable at cycle {} (t = {:.6e} s): node ({}, {}, {}) field 'velocity_{}' = {}",
+                        self.cycle + 1,
+                        self.time + dt,
+                        i as i64 - gh as i64,
+                        j as i64 - gh as i64,
+                        k as i64 - gh as i64,
+                        ["x", "y", "z"][d],
+                        self.fields.velocity1[d][n]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Conserved totals now.
+    pub fn totals(&self) -> Totals {
+        summary::totals(&self.grid, &self.fields.mats, &self.fields.velocity0)
+    }
+}

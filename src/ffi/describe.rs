@@ -1,0 +1,235 @@
+//! `cel_grid_*`, `cel_boundary_*`, `cel_material_*`, `cel_region_*`, `cel_velocity_*`: the
+//! description of a simulation (describing state only).
+
+use std::ffi::c_char;
+
+use super::{CEL_OK, arg_array, arg_slice, arg_str, cel_sim, guard, out_ptr};
+use crate::error::{CelError, Result, Status};
+use crate::kernels::halo::BoundaryKind;
+use crate::materials::Material;
+use crate::mesh::{Axis, GradedSegment};
+use crate::regions::Shape;
+use crate::sim::{Deposit, Region, Simulation, Thermo, VelocityInit};
+
+fn axis_arg(axis: i32) -> Result<usize> {
+    if (0..3).contains(&axis) { Ok(axis as usize) } else { Err(CelError::arg("axis", format!("must be 0 (x), 1 (y) or 2 (z), got {axis}"))) }
+}
+
+fn cells_arg(cells: i64) -> Result<usize> {
+    if (1..=1 << 24).contains(&cells) { Ok(cells as usize) } else { Err(CelError::arg("cells", format!("must be in 1..2^24, got {cells}"))) }
+}
+
+/// Sets axis `axis` (0 = x, 1 = y, 2 = z) to `cells` equal cells on `[lo, hi]` (m).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_grid_set_uniform(sim: *mut cel_sim, axis: i32, lo: f64, hi: f64, cells: i64) -> i32 {
+    guard("cel_grid_set_uniform", sim, |s| {
+        let d = axis_arg(axis)?;
+        s.set_axis(d, Axis::uniform(lo, hi, cells_arg(cells)?)?)?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Sets axis `axis` from `count` strictly increasing node coordinates (m): `count - 1` cells.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_grid_set_nodes(sim: *mut cel_sim, axis: i32, nodes: *const f64, count: i64) -> i32 {
+    guard("cel_grid_set_nodes", sim, |s| {
+        let d = axis_arg(axis)?;
+        let x = arg_slice("nodes", nodes, count)?;
+        cells_arg(count - 1)?;
+        for (i, w) in x.windows(2).enumerate() {
+            if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
+                return Err(CelError::arg("nodes", format!("must be finite and strictly increasing (entries {i}, {})", i + 1)));
+            }
+        }
+        s.set_axis(d, Axis { nodes: x.to_vec() })?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Sets a graded axis from `count` segments, 4 doubles each: start, end, cell size at start,
+/// cell size at end (m). Sizes vary geometrically within a segment; segments must touch.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_grid_set_graded(sim: *mut cel_sim, axis: i32, segments: *const f64, count: i64) -> i32 {
+    guard("cel_grid_set_graded", sim, |s| {
+        let d = axis_arg(axis)?;
+        let v = arg_slice("segments", segments, count.checked_mul(4).unwrap_or(-1))?;
+        let segs: Vec<GradedSegment> =
+            v.chunks(4).map(|c| GradedSegment { start: c[0], end: c[1], size_start: c[2], size_end: c[3] }).collect();
+        s.set_axis(d, Axis::graded(&segs)?)?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Sets the boundary of one face: `axis` 0-2, `side` 0 = low, 1 = high, `kind` "symmetry"
+/// (reflecting wall) or "outflow" (transmitting). Default: symmetry on every face.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_boundary_set(sim: *mut cel_sim, axis: i32, side: i32, kind: *const c_char) -> i32 {
+    guard("cel_boundary_set", sim, |s| {
+        let d = axis_arg(axis)?;
+        if !(0..2).contains(&side) {
+            return Err(CelError::arg("side", format!("must be 0 (low) or 1 (high), got {side}")));
+        }
+        let k = arg_str("kind", kind)?;
+        let kind = BoundaryKind::from_name(k).ok_or_else(|| CelError::unknown("boundary kind (symmetry, outflow)", k))?;
+        s.set_boundary(d, side as usize, kind)?;
+        Ok(CEL_OK)
+    })
+}
+
+fn add_material(s: &mut Simulation, m: Material, id: *mut i32) -> Result<i32> {
+    out_ptr("id", id)?;
+    let i = s.add_material(m)?;
+    // SAFETY: checked non-NULL.
+    unsafe { *id = i as i32 };
+    Ok(CEL_OK)
+}
+
+/// Declares an ideal gas `p = (gamma - 1) rho e`; its id goes to `*id`. Names are 1-64
+/// characters of [A-Za-z0-9_-] and unique.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_add_ideal_gas(sim: *mut cel_sim, name: *const c_char, gamma: f64, id: *mut i32) -> i32 {
+    guard("cel_material_add_ideal_gas", sim, |s| {
+        let n = arg_str("name", name)?;
+        add_material(s, Material::ideal_gas(n, gamma)?, id)
+    })
+}
+
+/// Declares void (empty space: no mass, zero pressure, no state arrays). Cells no region
+/// covers become void when a void material is declared.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_add_void(sim: *mut cel_sim, name: *const c_char, id: *mut i32) -> i32 {
+    guard("cel_material_add_void", sim, |s| {
+        let n = arg_str("name", name)?;
+        add_material(s, Material::void(n)?, id)
+    })
+}
+
+/// Sets a material's transport priority in the fuzzy-interface remap: from a mixed donor cell,
+/// higher priorities are drained first; equal priorities share by volume fraction (default 0).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_set_priority(sim: *mut cel_sim, material: i32, priority: i32) -> i32 {
+    guard("cel_material_set_priority", sim, |s| {
+        let m = material_arg(s, material)?;
+        s.set_priority(m, priority)?;
+        Ok(CEL_OK)
+    })
+}
+
+fn material_arg(s: &Simulation, id: i32) -> Result<usize> {
+    if id < 0 || id as usize >= s.materials.len() {
+        return Err(CelError::new(Status::ErrUnknown, format!("argument 'material': unknown material id {id} ({} declared)", s.materials.len())));
+    }
+    Ok(id as usize)
+}
+
+fn fill(s: &mut Simulation, material: i32, shape: Shape, density: f64, sie: f64, velocity: *const f64) -> Result<i32> {
+    let m = material_arg(s, material)?;
+    let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+    s.add_region(Region { material: m, shape, density, thermo: Thermo::Sie(sie), velocity })?;
+    Ok(CEL_OK)
+}
+
+/// Fills the whole domain with `material` at `density` (kg/m^3) and specific internal energy
+/// `sie` (J/kg); `velocity` (3 doubles, m/s) may be NULL for rest. Regions paint in call order:
+/// a later region replaces the covered fraction of every cell it touches.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_region_fill_all(sim: *mut cel_sim, material: i32, density: f64, sie: f64, velocity: *const f64) -> i32 {
+    guard("cel_region_fill_all", sim, |s| fill(s, material, Shape::All, density, sie, velocity))
+}
+
+/// Fills the axis-aligned box `[lo, hi]` (3 doubles each, m); cells cut by the box get the
+/// exact covered volume fraction. See `cel_region_fill_all` for the other arguments.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_region_fill_box(
+    sim: *mut cel_sim,
+    material: i32,
+    lo: *const f64,
+    hi: *const f64,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_box", sim, |s| {
+        let shape = Shape::Box { lo: arg_array("lo", lo)?, hi: arg_array("hi", hi)? };
+        fill(s, material, shape, density, sie, velocity)
+    })
+}
+
+/// Fills a sphere (`centre` 3 doubles, `radius`, m); cut cells get sampled volume fractions
+/// (control "fill_samples" per axis).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_region_fill_sphere(
+    sim: *mut cel_sim,
+    material: i32,
+    centre: *const f64,
+    radius: f64,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_sphere", sim, |s| {
+        let shape = Shape::Sphere { centre: arg_array("centre", centre)?, radius };
+        fill(s, material, shape, density, sie, velocity)
+    })
+}
+
+/// Fills a finite cylinder: disc centre `base` (3 doubles), `axis` vector (3 doubles; its
+/// length is the cylinder's length), `radius` (m).
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_region_fill_cylinder(
+    sim: *mut cel_sim,
+    material: i32,
+    base: *const f64,
+    axis: *const f64,
+    radius: f64,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_cylinder", sim, |s| {
+        let shape = Shape::Cylinder { base: arg_array("base", base)?, axis: arg_array("axis", axis)?, radius };
+        fill(s, material, shape, density, sie, velocity)
+    })
+}
+
+/// Fills from a caller array of volume fractions, one per cell, x fastest (`[nz][ny][nx]` in
+/// C), each in [0, 1]; `len` must equal nx*ny*nz (set the grid first). The data is copied.
+/// Node velocities are set where the surrounding cells are at least half covered.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_region_fill_fractions(
+    sim: *mut cel_sim,
+    material: i32,
+    fractions: *const f64,
+    len: i64,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_fractions", sim, |s| {
+        let f = arg_slice("fractions", fractions, len)?;
+        fill(s, material, Shape::Fractions(f.to_vec()), density, sie, velocity)
+    })
+}
+
+/// Adds `energy` (J, inside the domain: for an octant, an eighth of the full blast) to the
+/// cells whose centre lies within `radius` (m) of `centre`, shared by mass; with radius 0 (or
+/// no centre inside) the cell holding `centre` gets it all. Applied after the regions.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_region_deposit_energy(sim: *mut cel_sim, centre: *const f64, radius: f64, energy: f64) -> i32 {
+    guard("cel_region_deposit_energy", sim, |s| {
+        s.add_deposit(Deposit { centre: arg_array("centre", centre)?, radius, energy })?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Sets every node velocity to `speed * (x - centre) / |x - centre|` (m/s; negative = inflow
+/// towards `centre`, as in the Noh problem). Applied after the regions.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_velocity_set_radial(sim: *mut cel_sim, centre: *const f64, speed: f64) -> i32 {
+    guard("cel_velocity_set_radial", sim, |s| {
+        s.add_velocity(VelocityInit::Radial { centre: arg_array("centre", centre)?, speed })?;
+        Ok(CEL_OK)
+    })
+}

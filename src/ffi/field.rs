@@ -1,0 +1,123 @@
+//! `cel_field_*`, `cel_sim_summary`, `cel_output_write`: reading results.
+
+use std::ffi::c_char;
+
+use super::{CEL_OK, arg_str, cel_sim, guard, out_ptr};
+use crate::error::{CelError, Status};
+
+/// Shape of a cell field: `shape[0..3] = {nx, ny, nz}` (the array is x fastest, i.e.
+/// `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
+/// "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
+/// cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
+/// "volume_fraction/<material>", "density/<material>", "sie/<material>".
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_char, shape: *mut i64) -> i32 {
+    guard("cel_field_shape", sim as *mut cel_sim, |s| {
+        let n = arg_str("name", name)?;
+        out_ptr("shape", shape)?;
+        if !s.field_names().iter().any(|f| f == n) {
+            return Err(CelError::unknown("field", format!("{n}' (known: {})", s.field_names().join(", "))));
+        }
+        let c = s.cells()?;
+        // SAFETY: checked non-NULL; the header says shape holds 3 int64_t.
+        let out = unsafe { std::slice::from_raw_parts_mut(shape, 3) };
+        for d in 0..3 {
+            out[d] = c[d] as i64;
+        }
+        Ok(CEL_OK)
+    })
+}
+
+/// Copies cell field `name` into `buffer`, which holds `len` doubles; `len` must equal
+/// nx*ny*nz. The buffer stays the caller's. Running state only.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_field_read(sim: *const cel_sim, name: *const c_char, buffer: *mut f64, len: i64) -> i32 {
+    guard("cel_field_read", sim as *mut cel_sim, |s| {
+        let n = arg_str("name", name)?;
+        out_ptr("buffer", buffer)?;
+        let cells = s.running("cel_field_read")?.grid.interior_cells();
+        if len != cells as i64 {
+            return Err(CelError::new(Status::ErrSize, format!("argument 'len': field '{n}' has {cells} values, got len = {len}")));
+        }
+        // SAFETY: the caller promises len writable doubles.
+        let out = unsafe { std::slice::from_raw_parts_mut(buffer, cells) };
+        s.read_field(n, out)?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Conserved totals of the domain. Set `struct_size = sizeof(cel_summary)` before the call.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct cel_summary {
+    /// `sizeof(cel_summary)` as compiled by the caller (in).
+    pub struct_size: i64,
+    /// Simulated time, s.
+    pub time: f64,
+    /// Completed cycles.
+    pub cycle: i64,
+    /// Mass, kg.
+    pub mass: f64,
+    /// Momentum, kg m/s.
+    pub momentum: [f64; 3],
+    /// Internal energy, J.
+    pub internal_energy: f64,
+    /// Kinetic energy, J.
+    pub kinetic_energy: f64,
+    /// Internal + kinetic energy, J.
+    pub total_energy: f64,
+    /// (mass - initial mass) / initial mass.
+    pub mass_error: f64,
+    /// (total energy - initial) / initial.
+    pub energy_error: f64,
+    /// Last time step, s.
+    pub dt: f64,
+}
+
+/// Fills `*out` with the current totals (running state). Only the first `out->struct_size`
+/// bytes are written.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summary) -> i32 {
+    guard("cel_sim_summary", sim as *mut cel_sim, |s| {
+        out_ptr("out", out)?;
+        // SAFETY: checked non-NULL; read the caller's size first.
+        let size = unsafe { std::ptr::read_unaligned(out as *const i64) };
+        if size < 8 || size > 4096 {
+            return Err(CelError::arg("out->struct_size", format!("must be sizeof(cel_summary), got {size}")));
+        }
+        let solver = s.running("cel_sim_summary")?;
+        let pool = s.pool.as_ref().unwrap();
+        let t = pool.install(|| solver.totals());
+        let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
+        let sum = cel_summary {
+            struct_size: size,
+            time: solver.time,
+            cycle: solver.cycle as i64,
+            mass: t.mass,
+            momentum: t.momentum,
+            internal_energy: t.internal_energy,
+            kinetic_energy: t.kinetic_energy,
+            total_energy: t.total_energy(),
+            mass_error: rel(t.mass, solver.initial.mass),
+            energy_error: rel(t.total_energy(), solver.initial.total_energy()),
+            dt: solver.dt_last,
+        };
+        let n = (size as usize).min(std::mem::size_of::<cel_summary>());
+        // SAFETY: copy at most the caller's struct size.
+        unsafe { std::ptr::copy_nonoverlapping(&sum as *const cel_summary as *const u8, out as *mut u8, n) };
+        Ok(CEL_OK)
+    })
+}
+
+/// Writes the current state into directory `dir` (created if missing): `fields_<cycle>.h5`
+/// (needs the hdf5 feature, else `CEL_ERR_NOT_BUILT`), the XDMF time series `fields.xmf`
+/// that ParaView opens, `history.csv` and `summary.json`. Every file is written to a
+/// temporary name and renamed, so a crash never leaves a half-written file.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_output_write(sim: *mut cel_sim, dir: *const c_char) -> i32 {
+    guard("cel_output_write", sim, |s| {
+        let d = arg_str("dir", dir)?;
+        s.write_output(std::path::Path::new(d))?;
+        Ok(CEL_OK)
+    })
+}

@@ -1,0 +1,192 @@
+//! `cel_sim_*`: handle lifecycle and time stepping.
+
+use std::ffi::{CString, c_char, c_void};
+
+use super::{CEL_ERR_NULL, CEL_OK, arg_str, cel_sim, guard, guard_free, out_ptr, set_thread_error};
+use crate::error::{CelError, Status, check_finite};
+use crate::sim::{Phase, Simulation};
+
+/// Creation options. Set `struct_size = sizeof(cel_config)` so the struct can grow; fields
+/// beyond the size the caller passes take their defaults. Pass NULL for all defaults.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct cel_config {
+    /// `sizeof(cel_config)` as compiled by the caller.
+    pub struct_size: i64,
+    /// Threads of this handle's pool; 0 = `CEL_NUM_THREADS` or all cores.
+    pub threads: i64,
+    /// Memory budget for the fields in bytes; 0 = what the machine has available.
+    pub memory_limit_bytes: i64,
+}
+
+/// Progress callback of `cel_sim_advance_to`: called after every step with the simulated time
+/// (s) and cycle; return 0 to continue, non-zero to stop (the call then returns
+/// `CEL_ERR_CANCELLED`).
+pub type cel_progress_fn = Option<unsafe extern "C" fn(time: f64, cycle: i64, user: *mut c_void) -> i32>;
+
+/// Creates a simulation handle in the *describing* state and stores it in `*out_sim`.
+/// `config` may be NULL. On failure `*out_sim` is set to NULL and the message is in
+/// `cel_last_error()`. Free with `cel_sim_destroy`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_create(config: *const cel_config, out_sim: *mut *mut cel_sim) -> i32 {
+    guard_free("cel_sim_create", || {
+        out_ptr("out_sim", out_sim)?;
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = std::ptr::null_mut() };
+        let mut sim = Simulation::new();
+        if !config.is_null() {
+            // SAFETY: read the size first, then only the fields the caller's struct has.
+            let size = unsafe { std::ptr::read_unaligned(config as *const i64) };
+            if size < 8 || size > 4096 {
+                return Err(CelError::arg("config.struct_size", format!("must be sizeof(cel_config), got {size}")));
+            }
+            let mut c = cel_config { struct_size: size, threads: 0, memory_limit_bytes: 0 };
+            let n = (size as usize).min(std::mem::size_of::<cel_config>());
+            // SAFETY: copy the caller's prefix of the struct.
+            unsafe { std::ptr::copy_nonoverlapping(config as *const u8, &mut c as *mut cel_config as *mut u8, n) };
+            if c.threads < 0 || c.threads > 4096 {
+                return Err(CelError::arg("config.threads", format!("must be in 0..4096, got {}", c.threads)));
+            }
+            if c.memory_limit_bytes < 0 {
+                return Err(CelError::arg("config.memory_limit_bytes", format!("must be >= 0, got {}", c.memory_limit_bytes)));
+            }
+            sim.threads = c.threads as usize;
+            sim.memory_limit = c.memory_limit_bytes as usize;
+        }
+        let h = Box::new(cel_sim { inner: sim, last_error: CString::default() });
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = Box::into_raw(h) };
+        Ok(CEL_OK)
+    })
+}
+
+/// Destroys a handle and sets `*sim` to NULL. Accepts NULL and `*sim == NULL` (no-op).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_destroy(sim: *mut *mut cel_sim) {
+    if sim.is_null() {
+        return;
+    }
+    // SAFETY: the caller passes the address of a handle pointer from cel_sim_create.
+    let p = unsafe { *sim };
+    if p.is_null() {
+        return;
+    }
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        // SAFETY: p came from Box::into_raw in cel_sim_create and is destroyed once.
+        drop(unsafe { Box::from_raw(p) });
+    }));
+    // SAFETY: checked non-NULL above.
+    unsafe { *sim = std::ptr::null_mut() };
+}
+
+/// Full message of the last failed call on this handle ("" if none). Owned by the handle,
+/// valid until the next failing call on it or its destruction. NULL handle gives a static
+/// message.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_last_error(sim: *const cel_sim) -> *const c_char {
+    if sim.is_null() {
+        return c"argument 'sim' is NULL".as_ptr();
+    }
+    // SAFETY: valid handle per the contract.
+    unsafe { (*sim).last_error.as_ptr() }
+}
+
+/// Sets a numerical control before `cel_sim_initialize`. Names: "cfl" (0-1, default 0.5),
+/// "dt_growth" (>= 1, default 1.1), "dt_initial_fraction" (default 0.1), "dt_min_fraction"
+/// (collapse threshold, default 1e-6), "dt_max" (s), "viscosity_quadratic" (default 1.0),
+/// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1),
+/// "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
+/// "history_every" (cycles between history rows, >= 1, default 1).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_set_control(sim: *mut cel_sim, name: *const c_char, value: f64) -> i32 {
+    guard("cel_sim_set_control", sim, |s| {
+        let n = arg_str("name", name)?;
+        s.set_control(n, value)?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Builds the grid, allocates only the fields the declared materials need, paints the regions
+/// in the order given and computes the initial state. Moves the handle to the running state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_initialize(sim: *mut cel_sim) -> i32 {
+    guard("cel_sim_initialize", sim, |s| {
+        s.initialize()?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Takes one stable time step. `dt_taken` (may be NULL) receives the step in seconds.
+/// On an instability the call returns `CEL_ERR_UNSTABLE` naming cycle, time, cell, material
+/// and field, and the handle is poisoned (its fields stay as they were after the last good
+/// step is not guaranteed: write output only from healthy handles).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_step(sim: *mut cel_sim, dt_taken: *mut f64) -> i32 {
+    guard("cel_sim_step", sim, |s| {
+        let dt = s.step(f64::INFINITY)?;
+        if !dt_taken.is_null() {
+            // SAFETY: caller's pointer, checked non-NULL.
+            unsafe { *dt_taken = dt };
+        }
+        Ok(CEL_OK)
+    })
+}
+
+/// Steps until the simulated time reaches `t_end` (s), landing on it exactly. `progress` may
+/// be NULL; `user` is passed through. Returns `CEL_WARN_END_TIME` if `t_end` is not later than
+/// the current time, `CEL_ERR_CANCELLED` if the callback asked to stop.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_advance_to(sim: *mut cel_sim, t_end: f64, progress: cel_progress_fn, user: *mut c_void) -> i32 {
+    guard("cel_sim_advance_to", sim, |s| {
+        check_finite("t_end", t_end)?;
+        let now = s.running("cel_sim_advance_to")?.time;
+        if t_end <= now {
+            return Ok(Status::WarnEndTime.code());
+        }
+        s.advance_to(t_end, |t, c| match progress {
+            // SAFETY: the host's callback with the host's user pointer.
+            Some(f) => unsafe { f(t, c as i64, user) == 0 },
+            None => true,
+        })?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Current simulated time in seconds (running state).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_time(sim: *const cel_sim, time: *mut f64) -> i32 {
+    guard("cel_sim_time", sim as *mut cel_sim, |s| {
+        out_ptr("time", time)?;
+        let t = s.running("cel_sim_time")?.time;
+        // SAFETY: checked non-NULL.
+        unsafe { *time = t };
+        Ok(CEL_OK)
+    })
+}
+
+/// Completed cycles (running state).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_cycle(sim: *const cel_sim, cycle: *mut i64) -> i32 {
+    guard("cel_sim_cycle", sim as *mut cel_sim, |s| {
+        out_ptr("cycle", cycle)?;
+        let c = s.running("cel_sim_cycle")?.cycle;
+        // SAFETY: checked non-NULL.
+        unsafe { *cycle = c as i64 };
+        Ok(CEL_OK)
+    })
+}
+
+/// Lifecycle state: 0 describing, 1 running, 2 poisoned; -1 for a NULL handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_state(sim: *const cel_sim) -> i32 {
+    if sim.is_null() {
+        set_thread_error("cel_sim_state: argument 'sim' is NULL");
+        return CEL_ERR_NULL;
+    }
+    // SAFETY: valid handle per contract.
+    match unsafe { &(*sim).inner.phase } {
+        Phase::Describing => 0,
+        Phase::Running => 1,
+        Phase::Poisoned => 2,
+    }
+}

@@ -1,0 +1,81 @@
+//! Accelerate kernel: node velocities from the pressure and viscosity forces on the node's
+//! control volume (a quarter of each adjacent face), u1 = u0 + dt F / m_node, with m_node an
+//! eighth of the mass of the 8 surrounding cells. Nodes with no mass keep their velocity (they
+//! touch only void faces, which carry no material). Symmetry planes zero the normal component.
+
+use super::face_area;
+use crate::kernels::halo::{BoundaryKind, Boundaries};
+use crate::mesh::Grid;
+use crate::par::{Out, for_planes};
+
+/// Advances the interior node velocities (boundary nodes included) over `dt`.
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    grid: &Grid,
+    dt: f64,
+    density: &[f64],
+    pressure: &[f64],
+    q: &[Vec<f64>; 3],
+    vel0: &[Vec<f64>; 3],
+    vel1: &mut [Vec<f64>; 3],
+    bc: &Boundaries,
+) {
+    let [a, b, c] = vel1;
+    let outs = [Out::new(a), Out::new(b), Out::new(c)];
+    let cs = grid.cstride();
+    let g = crate::mesh::GHOST;
+    for_planes(grid.nrange(2), |k| {
+        for j in grid.nrange(1) {
+            for i in grid.nrange(0) {
+                let n = grid.n(i, j, k);
+                // cell (i-1, j-1, k-1) is the lowest of the 8 around node (i,j,k)
+                let c0 = grid.c(i - 1, j - 1, k - 1);
+                let mut mass = 0.0;
+                for dk in 0..2 {
+                    for dj in 0..2 {
+                        for di in 0..2 {
+                            let cc = c0 + di + dj * cs[1] + dk * cs[2];
+                            mass += density[cc] * grid.volume(i - 1 + di, j - 1 + dj, k - 1 + dk);
+                        }
+                    }
+                }
+                mass *= 0.125;
+                if mass <= 0.0 {
+                    for d in 0..3 {
+                        outs[d].set(n, vel0[d][n]);
+                    }
+                    continue;
+                }
+                let step_by_mass = 0.25 * dt / mass;
+                for d in 0..3 {
+                    // The 4 (a, b) cell pairs straddling the node along d.
+                    let mut force = 0.0;
+                    for t1 in 0..2 {
+                        for t0 in 0..2 {
+                            let (lo, hi, ii, jj, kk) = match d {
+                                0 => {
+                                    let (jj, kk) = (j - 1 + t0, k - 1 + t1);
+                                    (grid.c(i - 1, jj, kk), grid.c(i, jj, kk), i, jj, kk)
+                                }
+                                1 => {
+                                    let (ii, kk) = (i - 1 + t0, k - 1 + t1);
+                                    (grid.c(ii, j - 1, kk), grid.c(ii, j, kk), ii, j, kk)
+                                }
+                                _ => {
+                                    let (ii, jj) = (i - 1 + t0, j - 1 + t1);
+                                    (grid.c(ii, jj, k - 1), grid.c(ii, jj, k), ii, jj, k)
+                                }
+                            };
+                            let area = face_area(grid, d, ii, jj, kk);
+                            force += area * ((pressure[lo] + q[d][lo]) - (pressure[hi] + q[d][hi]));
+                        }
+                    }
+                    let idx = [i, j, k][d];
+                    let on_wall = |side: usize| bc[d][side] == BoundaryKind::Symmetry && idx == if side == 0 { g } else { g + grid.cells[d] };
+                    let u = if on_wall(0) || on_wall(1) { 0.0 } else { vel0[d][n] + step_by_mass * force };
+                    outs[d].set(n, u);
+                }
+            }
+        }
+    });
+}

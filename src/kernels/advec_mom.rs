@@ -1,0 +1,194 @@
+//! Momentum remap (Eulerian phase, one direction) on the staggered grid, after CloverLeaf's
+//! advec_mom: node mass fluxes are averages of the cell mass fluxes around the node, velocity
+//! is reconstructed with the same van Leer limiter, and momentum is conserved exactly.
+//!
+//! Kinetic energy fix (DeBar 1974): remapping momentum loses kinetic energy (the discrete
+//! dissipation of the limited scheme). Each node's loss, kinetic energy carried in minus out
+//! minus the change of its own kinetic energy, is returned to the internal energy of the 8
+//! cells around it in proportion to their mass, so total energy is conserved to round-off.
+
+use super::advec_cell::van_leer;
+use crate::fields::MaterialFields;
+use crate::kernels::halo::{BoundaryKind, Boundaries};
+use crate::mesh::{GHOST, Grid};
+use crate::par::{Out, for_planes, plane_sums};
+
+/// Node range along axis `ax`: interior nodes, widened by `lo`/`hi` along `dir`.
+fn range(grid: &Grid, ax: usize, dir: usize, lo: usize, hi: usize) -> std::ops::Range<usize> {
+    let r = grid.nrange(ax);
+    if ax == dir { r.start - lo..r.end + hi } else { r }
+}
+
+/// Node fluxes and node masses before and after the sweep.
+pub fn node_mass(grid: &Grid, dir: usize, mass_flux: &[f64], cell_mass: &[f64], node_flux: &mut [f64], pre: &mut [f64], post: &mut [f64]) {
+    let ns = grid.nstride();
+    let cs = grid.cstride();
+    let (t0, t1) = match dir {
+        0 => (1, 2),
+        1 => (0, 2),
+        _ => (0, 1),
+    };
+    {
+        let nf = Out::new(node_flux);
+        let mp = Out::new(post);
+        for_planes(range(grid, 2, dir, 2, 1), |k| {
+            for j in range(grid, 1, dir, 2, 1) {
+                for i in range(grid, 0, dir, 2, 1) {
+                    let n = grid.n(i, j, k);
+                    // faces of the 4 cells around the node line: node index n - t0 - t1 offsets
+                    let mut s = 0.0;
+                    for b in 0..2 {
+                        for a in 0..2 {
+                            let f = n - a * ns[t0] - b * ns[t1];
+                            s += mass_flux[f] + mass_flux[f + ns[dir]];
+                        }
+                    }
+                    nf.set(n, 0.125 * s);
+                    if [i, j, k][dir] >= GHOST - 1 {
+                        let c0 = grid.c(i - 1, j - 1, k - 1);
+                        let mut m = 0.0;
+                        for dk in 0..2 {
+                            for dj in 0..2 {
+                                for di in 0..2 {
+                                    m += cell_mass[c0 + di + dj * cs[1] + dk * cs[2]];
+                                }
+                            }
+                        }
+                        mp.set(n, 0.125 * m);
+                    }
+                }
+            }
+        });
+    }
+    let mpre = Out::new(pre);
+    let nfs = &*node_flux;
+    let mpost = &*post;
+    for_planes(range(grid, 2, dir, 1, 1), |k| {
+        for j in range(grid, 1, dir, 1, 1) {
+            for i in range(grid, 0, dir, 1, 1) {
+                let n = grid.n(i, j, k);
+                mpre.set(n, mpost[n] - nfs[n - ns[dir]] + nfs[n]);
+            }
+        }
+    });
+}
+
+/// Momentum and kinetic-energy fluxes between nodes, then the velocity update of the interior
+/// nodes; writes each node's kinetic energy defect.
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    grid: &Grid,
+    dir: usize,
+    node_flux: &[f64],
+    mass_pre: &[f64],
+    mass_post: &[f64],
+    vel: &mut [Vec<f64>; 3],
+    mom_flux: &mut [Vec<f64>; 3],
+    ke_flux: &mut [f64],
+    ke_defect: &mut [f64],
+    bc: &Boundaries,
+) {
+    let ns = grid.nstride()[dir] as isize;
+    {
+        let [a, b, c] = mom_flux;
+        let mo = [Out::new(a), Out::new(b), Out::new(c)];
+        let ko = Out::new(ke_flux);
+        let v = &*vel;
+        for_planes(range(grid, 2, dir, 1, 0), |k| {
+            for j in range(grid, 1, dir, 1, 0) {
+                for i in range(grid, 0, dir, 1, 0) {
+                    let n = grid.n(i, j, k) as isize;
+                    let nf = node_flux[n as usize];
+                    let (donor, upwind, downwind) = if nf > 0.0 { (n, n - ns, n + ns) } else { (n + ns, n + 2 * ns, n) };
+                    let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
+                    let sigma = if mass_pre[donor] > 0.0 { (nf.abs() / mass_pre[donor]).min(1.0) } else { 1.0 };
+                    let mut ke = 0.0;
+                    for d in 0..3 {
+                        let u = &v[d];
+                        let lim = van_leer(u[donor] - u[upwind], u[downwind] - u[donor], sigma);
+                        let adv = u[donor] + lim;
+                        mo[d].set(n as usize, nf * adv);
+                        ke += adv * adv;
+                    }
+                    ko.set(n as usize, 0.5 * nf * ke);
+                }
+            }
+        });
+    }
+    let [a, b, c] = vel;
+    let vo = [Out::new(a), Out::new(b), Out::new(c)];
+    let dd = Out::new(ke_defect);
+    let mf = &*mom_flux;
+    let g = GHOST;
+    for_planes(grid.nrange(2), |k| {
+        for j in grid.nrange(1) {
+            for i in grid.nrange(0) {
+                let n = grid.n(i, j, k);
+                let up = n - ns as usize;
+                let (mpre, mpost) = (mass_pre[n], mass_post[n]);
+                if mpost <= 0.0 {
+                    dd.set(n, 0.0);
+                    continue;
+                }
+                let (mut ke_old, mut ke_new) = (0.0, 0.0);
+                for d in 0..3 {
+                    let u0 = vo[d].get(n);
+                    let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) / mpost;
+                    let idx = [i, j, k][d];
+                    let wall = (bc[d][0] == BoundaryKind::Symmetry && idx == g)
+                        || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d]);
+                    if wall {
+                        u1 = 0.0;
+                    }
+                    ke_old += u0 * u0;
+                    ke_new += u1 * u1;
+                    vo[d].set(n, u1);
+                }
+                dd.set(n, 0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new);
+            }
+        }
+    });
+}
+
+/// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass.
+/// A negative share (the remap created kinetic energy) is taken from internal energy only down
+/// to zero: the part that cannot be taken is returned (J) so the driver can account for it.
+pub fn kinetic_energy_fix(grid: &Grid, mats: &mut [MaterialFields], cell_mass: &[f64], mass_post: &[f64], ke_defect: &[f64]) -> f64 {
+    let outs: Vec<Option<Out>> = mats.iter_mut().map(|mf| Out::opt(&mut mf.sie)).collect();
+    let ns = grid.nstride();
+    let unbalanced = plane_sums::<1, _>(grid.irange(2), |k| {
+        let mut lost = 0.0;
+        super::interior_plane(grid, k, |i, j, k| {
+            let c = grid.c(i, j, k);
+            let mc = cell_mass[c];
+            if mc <= 0.0 {
+                return;
+            }
+            let n0 = grid.n(i, j, k);
+            let mut e = 0.0;
+            for dk in 0..2 {
+                for dj in 0..2 {
+                    for di in 0..2 {
+                        let n = n0 + di * ns[0] + dj * ns[1] + dk * ns[2];
+                        if mass_post[n] > 0.0 {
+                            e += ke_defect[n] * (0.125 * mc) / mass_post[n];
+                        }
+                    }
+                }
+            }
+            let de = e / mc;
+            // The same specific increment for every material in the cell; clip at zero energy.
+            let mut emin = f64::INFINITY;
+            for o in outs.iter().flatten() {
+                emin = emin.min(o.get(c));
+            }
+            let applied = de.max(-emin.max(0.0));
+            lost += (de - applied) * mc;
+            for o in outs.iter().flatten() {
+                o.set(c, o.get(c) + applied);
+            }
+        });
+        [lost]
+    });
+    unbalanced[0]
+}

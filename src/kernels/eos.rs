@@ -1,0 +1,42 @@
+//! Equation-of-state kernel: per-material pressure and sound speed, mixed into the cell's
+//! density `sum f rho`, pressure `sum f p` and sound speed `sqrt(sum f rho c^2 / rho)`.
+
+use super::interior_plane;
+use crate::fields::MaterialFields;
+use crate::materials::{Model, eos};
+use crate::mesh::Grid;
+use crate::par::{Out, for_planes};
+
+/// Updates mixture density, pressure and sound speed of the interior cells.
+pub fn update(
+    grid: &Grid,
+    models: &[Model],
+    mats: &[MaterialFields],
+    density: &mut [f64],
+    pressure: &mut [f64],
+    sound_speed: &mut [f64],
+) {
+    let (rho_o, p_o, c_o) = (Out::new(density), Out::new(pressure), Out::new(sound_speed));
+    for_planes(grid.irange(2), |k| {
+        interior_plane(grid, k, |i, j, k| {
+            let c = grid.c(i, j, k);
+            let (mut rho, mut p, mut rc2) = (0.0, 0.0, 0.0);
+            for (m, mf) in mats.iter().enumerate() {
+                if mf.is_void() {
+                    continue;
+                }
+                let f = mf.vf_at(c);
+                if f <= 0.0 {
+                    continue;
+                }
+                let (pm, c2) = eos(&models[m], mf.density[c], mf.sie[c]);
+                rho += f * mf.density[c];
+                p += f * pm;
+                rc2 += f * mf.density[c] * c2;
+            }
+            rho_o.set(c, rho);
+            p_o.set(c, p);
+            c_o.set(c, if rho > 0.0 { (rc2 / rho).sqrt() } else { 0.0 });
+        });
+    });
+}

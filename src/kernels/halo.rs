@@ -1,0 +1,133 @@
+//! Ghost-layer refresh at the physical boundaries (the serial stand-in for the MPI halo
+//! exchange): `symmetry` mirrors (odd parity for the normal vector component), `outflow` copies
+//! the boundary value outwards (zero gradient). The driver declares which fields each kernel
+//! needs refreshed.
+
+use crate::mesh::{GHOST, Grid};
+
+/// Boundary kind of one face of the domain.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BoundaryKind {
+    /// Reflecting wall / symmetry plane.
+    Symmetry,
+    /// Transmitting (zero-gradient) boundary.
+    Outflow,
+}
+
+impl BoundaryKind {
+    /// Parses the scene/API name.
+    pub fn from_name(s: &str) -> Option<BoundaryKind> {
+        match s {
+            "symmetry" | "reflect" | "wall" => Some(BoundaryKind::Symmetry),
+            "outflow" | "transmit" => Some(BoundaryKind::Outflow),
+            _ => None,
+        }
+    }
+    /// Name used in scenes and the API.
+    pub fn name(self) -> &'static str {
+        match self {
+            BoundaryKind::Symmetry => "symmetry",
+            BoundaryKind::Outflow => "outflow",
+        }
+    }
+}
+
+/// Boundary kinds per axis, `[low, high]`.
+pub type Boundaries = [[BoundaryKind; 2]; 3];
+
+/// Where an array's entries sit along one axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Loc {
+    /// Cell centres.
+    Cell,
+    /// Nodes (or faces normal to this axis).
+    Node,
+}
+
+/// A cell-centred scalar.
+pub const CELL: [Loc; 3] = [Loc::Cell, Loc::Cell, Loc::Cell];
+/// A node-centred quantity.
+pub const NODE: [Loc; 3] = [Loc::Node, Loc::Node, Loc::Node];
+/// Face array normal to axis `d`.
+pub fn face(d: usize) -> [Loc; 3] {
+    let mut l = CELL;
+    l[d] = Loc::Node;
+    l
+}
+
+/// Refreshes the ghosts of `a`. `odd_axis`: the axis along which the quantity changes sign on
+/// reflection (the normal component of a vector or a flux), if any. `node_layout` selects the
+/// node-array strides (node and face arrays) instead of cell strides.
+pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd_axis: Option<usize>, bc: &Boundaries) {
+    if a.is_empty() {
+        return;
+    }
+    let node_layout = loc.contains(&Loc::Node);
+    let (dims, stride) = if node_layout { (grid.ndim(), grid.nstride()) } else { (grid.cdim(), grid.cstride()) };
+    let g = GHOST;
+    for ax in 0..3 {
+        let n = grid.cells[ax];
+        let (o1, o2) = match ax {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        let odd = odd_axis == Some(ax);
+        for b in 0..dims[o2] {
+            for a1 in 0..dims[o1] {
+                let base = a1 * stride[o1] + b * stride[o2];
+                let at = |i: usize| base + i * stride[ax];
+                for side in 0..2 {
+                    let kind = bc[ax][side];
+                    for s in 0..g {
+                        // (ghost index, source index)
+                        let (dst, src) = match (loc[ax], side, kind) {
+                            (Loc::Cell, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + s),
+                            (Loc::Cell, _, BoundaryKind::Symmetry) => (g + n + s, g + n - 1 - s),
+                            (Loc::Cell, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
+                            (Loc::Cell, _, BoundaryKind::Outflow) => (g + n + s, g + n - 1),
+                            (Loc::Node, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + 1 + s),
+                            (Loc::Node, _, BoundaryKind::Symmetry) => (g + n + 1 + s, g + n - 1 - s),
+                            (Loc::Node, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
+                            (Loc::Node, _, BoundaryKind::Outflow) => (g + n + 1 + s, g + n),
+                        };
+                        let v = a[at(src)];
+                        a[at(dst)] = if odd && kind == BoundaryKind::Symmetry { -v } else { v };
+                    }
+                    if odd && kind == BoundaryKind::Symmetry && loc[ax] == Loc::Node {
+                        let bnd = if side == 0 { g } else { g + n };
+                        a[at(bnd)] = 0.0;
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Axis;
+
+    #[test]
+    fn symmetry_mirrors_and_flips_normal() {
+        let ax = Axis::uniform(0.0, 1.0, 4).unwrap();
+        let grid = Grid::new([&ax, &ax, &ax]);
+        let mut u = vec![0.0; grid.node_len()];
+        for (i, v) in u.iter_mut().enumerate() {
+            *v = i as f64;
+        }
+        let bc = [[BoundaryKind::Symmetry; 2]; 3];
+        fill(&grid, &mut u, NODE, Some(0), &bc);
+        let g = GHOST;
+        assert_eq!(u[grid.n(g, 3, 3)], 0.0);
+        assert_eq!(u[grid.n(g - 1, 3, 3)], -u[grid.n(g + 1, 3, 3)]);
+        let mut c = vec![0.0; grid.cell_len()];
+        for (i, v) in c.iter_mut().enumerate() {
+            *v = i as f64;
+        }
+        fill(&grid, &mut c, CELL, None, &bc);
+        assert_eq!(c[grid.c(g - 1, 3, 3)], c[grid.c(g, 3, 3)]);
+        assert_eq!(c[grid.c(g - 2, 3, 3)], c[grid.c(g + 1, 3, 3)]);
+    }
+}

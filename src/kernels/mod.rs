@@ -1,0 +1,49 @@
+//! Physics kernels, one step of the algorithm per module (CloverLeaf-style driver/kernel
+//! split). Kernels are functions over field slices: no handles, I/O, MPI or allocation.
+
+pub mod accelerate;
+pub mod advec_cell;
+pub mod advec_mom;
+pub mod calc_dt;
+pub mod eos;
+pub mod flux_calc;
+pub mod halo;
+pub mod pdv;
+pub mod summary;
+pub mod viscosity;
+
+use crate::mesh::Grid;
+
+/// Calls `f(i, j, k)` for every interior cell of plane `k`.
+#[inline(always)]
+pub(crate) fn interior_plane(grid: &Grid, k: usize, mut f: impl FnMut(usize, usize, usize)) {
+    for j in grid.irange(1) {
+        for i in grid.irange(0) {
+            f(i, j, k);
+        }
+    }
+}
+
+/// Average of the `d`-component of node velocity over the 4 nodes of the `d`-face of cell
+/// `(i,j,k)` at its low side (node plane `i` for d = 0).
+#[inline(always)]
+pub(crate) fn face_velocity(grid: &Grid, vel: &[f64], d: usize, i: usize, j: usize, k: usize) -> f64 {
+    let s = grid.nstride();
+    let n = grid.n(i, j, k);
+    let (a, b) = match d {
+        0 => (s[1], s[2]),
+        1 => (s[0], s[2]),
+        _ => (s[0], s[1]),
+    };
+    0.25 * (vel[n] + vel[n + a] + vel[n + b] + vel[n + a + b])
+}
+
+/// Area of the `d`-face of padded cell (i, j, k).
+#[inline(always)]
+pub(crate) fn face_area(grid: &Grid, d: usize, i: usize, j: usize, k: usize) -> f64 {
+    match d {
+        0 => grid.width[1][j] * grid.width[2][k],
+        1 => grid.width[0][i] * grid.width[2][k],
+        _ => grid.width[0][i] * grid.width[1][j],
+    }
+}

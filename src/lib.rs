@@ -1,0 +1,21 @@
+//! cel3d: a 3D coupled Eulerian-Lagrangian hydrocode (Ning, Meng, Ma & Xu, Int J Impact Eng
+//! 2020) with a stable C ABI. The solver core (`mesh`, `fields`, `kernels`, `driver`, `sim`) is
+//! independent of the C layer in `ffi`; the runner and the C API share `sim` and `scene`.
+#![warn(missing_docs)]
+
+pub mod driver;
+pub mod error;
+pub mod ffi;
+pub mod fields;
+pub mod io;
+pub mod kernels;
+pub mod materials;
+pub mod mesh;
+pub mod par;
+pub mod regions;
+pub mod scene;
+pub mod sim;
+pub mod verify;
+
+/// Library version (from Cargo.toml).
+pub const VERSION: &str = env!("CARGO_PKG_VERSION");

@@ -1,0 +1,303 @@
+//! Scene files (TOML, docs/SCENES.md): grid, boundaries, materials, regions, initial
+//! velocity and energy, controls, run control and output. A scene builds the same
+//! `Simulation` that the C API builds call by call.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{CelError, Result, Status};
+use crate::kernels::halo::BoundaryKind;
+use crate::materials::Material;
+use crate::mesh::{Axis, GradedSegment};
+use crate::regions::Shape;
+use crate::sim::{Deposit, Region, Simulation, Thermo, VelocityInit};
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    #[serde(default)]
+    title: Option<String>,
+    grid: GridSpec,
+    #[serde(default)]
+    boundaries: BoundarySpec,
+    materials: Vec<MaterialSpec>,
+    regions: Vec<RegionSpec>,
+    #[serde(default)]
+    deposits: Vec<DepositSpec>,
+    #[serde(default)]
+    velocity: Vec<VelocitySpec>,
+    #[serde(default)]
+    controls: std::collections::BTreeMap<String, f64>,
+    run: RunSpecFile,
+    #[serde(default)]
+    output: OutputSpecFile,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct GridSpec {
+    x: AxisSpec,
+    y: AxisSpec,
+    z: AxisSpec,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct AxisSpec {
+    lo: Option<f64>,
+    hi: Option<f64>,
+    cells: Option<usize>,
+    /// [[start, end, size_start, size_end], ...]
+    segments: Option<Vec<[f64; 4]>>,
+    nodes: Option<Vec<f64>>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct BoundarySpec {
+    default: Option<String>,
+    x_lo: Option<String>,
+    x_hi: Option<String>,
+    y_lo: Option<String>,
+    y_hi: Option<String>,
+    z_lo: Option<String>,
+    z_hi: Option<String>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct MaterialSpec {
+    name: String,
+    model: String,
+    gamma: Option<f64>,
+    priority: Option<i32>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RegionSpec {
+    material: String,
+    shape: String,
+    lo: Option<[f64; 3]>,
+    hi: Option<[f64; 3]>,
+    centre: Option<[f64; 3]>,
+    radius: Option<f64>,
+    base: Option<[f64; 3]>,
+    axis: Option<[f64; 3]>,
+    density: Option<f64>,
+    sie: Option<f64>,
+    pressure: Option<f64>,
+    velocity: Option<[f64; 3]>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct DepositSpec {
+    centre: [f64; 3],
+    #[serde(default)]
+    radius: f64,
+    energy: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct VelocitySpec {
+    kind: String,
+    centre: [f64; 3],
+    speed: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RunSpecFile {
+    end_time: f64,
+    max_cycles: Option<u64>,
+    threads: Option<usize>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct OutputSpecFile {
+    dir: Option<String>,
+    every_time: Option<f64>,
+    every_cycles: Option<u64>,
+}
+
+/// Run control and output of a scene.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSpec {
+    /// Title.
+    pub title: String,
+    /// End time, s.
+    pub end_time: f64,
+    /// Stop after this many cycles.
+    pub max_cycles: Option<u64>,
+    /// Output directory (relative paths resolve against the current directory).
+    pub output_dir: PathBuf,
+    /// Simulated time between field files, s.
+    pub every_time: Option<f64>,
+    /// Cycles between field files.
+    pub every_cycles: Option<u64>,
+}
+
+fn scene_err(path: &Path, msg: impl std::fmt::Display) -> CelError {
+    CelError::new(Status::ErrScene, format!("{}: {msg}", path.display()))
+}
+
+/// Parses a scene file into a described (not yet initialised) simulation and its run spec.
+pub fn load(path: &Path) -> Result<(Simulation, RunSpec)> {
+    let text = std::fs::read_to_string(path).map_err(|e| CelError::io(path, e))?;
+    parse(&text, path)
+}
+
+/// Parses scene text; `path` is used in messages.
+pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
+    let f: SceneFile = toml::from_str(text).map_err(|e| scene_err(path, e))?;
+    let ctx = |what: String| move |e: CelError| scene_err(path, format!("{what}: {}", e.message));
+    let mut sim = Simulation::new();
+    for (d, (name, a)) in [("x", &f.grid.x), ("y", &f.grid.y), ("z", &f.grid.z)].into_iter().enumerate() {
+        let axis = match (a.lo, a.hi, a.cells, &a.segments, &a.nodes) {
+            (Some(lo), Some(hi), Some(n), None, None) => Axis::uniform(lo, hi, n),
+            (None, None, None, Some(s), None) => Axis::graded(
+                &s.iter().map(|v| GradedSegment { start: v[0], end: v[1], size_start: v[2], size_end: v[3] }).collect::<Vec<_>>(),
+            ),
+            (None, None, None, None, Some(n)) => {
+                if n.len() < 2 || n.windows(2).any(|w| !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite()) {
+                    Err(CelError::arg("nodes", "need at least 2 finite, strictly increasing coordinates"))
+                } else {
+                    Ok(Axis { nodes: n.clone() })
+                }
+            }
+            _ => Err(CelError::arg("grid", "give either lo, hi and cells, or segments, or nodes")),
+        }
+        .map_err(ctx(format!("grid.{name}")))?;
+        sim.set_axis(d, axis).map_err(ctx(format!("grid.{name}")))?;
+    }
+    let b = &f.boundaries;
+    let faces = [[&b.x_lo, &b.x_hi], [&b.y_lo, &b.y_hi], [&b.z_lo, &b.z_hi]];
+    for (d, pair) in faces.iter().enumerate() {
+        for (side, v) in pair.iter().enumerate() {
+            let name = v.as_ref().or(b.default.as_ref());
+            if let Some(n) = name {
+                let kind = BoundaryKind::from_name(n)
+                    .ok_or_else(|| scene_err(path, format!("boundaries: unknown kind '{n}' (symmetry, outflow)")))?;
+                sim.set_boundary(d, side, kind).map_err(ctx("boundaries".into()))?;
+            }
+        }
+    }
+    for (i, m) in f.materials.iter().enumerate() {
+        let what = format!("materials[{i}] ('{}')", m.name);
+        let mut mat = match m.model.as_str() {
+            "ideal_gas" => Material::ideal_gas(&m.name, m.gamma.ok_or_else(|| scene_err(path, format!("{what}: ideal_gas needs gamma")))?),
+            "void" => Material::void(&m.name),
+            other => return Err(scene_err(path, format!("{what}: unknown model '{other}' (ideal_gas, void)"))),
+        }
+        .map_err(ctx(what.clone()))?;
+        if let Some(p) = m.priority {
+            mat.priority = p;
+        }
+        sim.add_material(mat).map_err(ctx(what))?;
+    }
+    for (i, r) in f.regions.iter().enumerate() {
+        let what = format!("regions[{i}]");
+        let need3 = |v: Option<[f64; 3]>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)));
+        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)));
+        let shape = match r.shape.as_str() {
+            "all" => Shape::All,
+            "box" => Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? },
+            "sphere" => Shape::Sphere { centre: need3(r.centre, "centre")?, radius: need(r.radius, "radius")? },
+            "cylinder" => Shape::Cylinder { base: need3(r.base, "base")?, axis: need3(r.axis, "axis")?, radius: need(r.radius, "radius")? },
+            other => return Err(scene_err(path, format!("{what}: unknown shape '{other}' (all, box, sphere, cylinder)"))),
+        };
+        let material = sim.material_id(&r.material).map_err(ctx(what.clone()))?;
+        let thermo = match (r.sie, r.pressure) {
+            (Some(e), None) => Thermo::Sie(e),
+            (None, Some(p)) => Thermo::Pressure(p),
+            (None, None) => Thermo::Sie(0.0),
+            _ => return Err(scene_err(path, format!("{what}: give sie or pressure, not both"))),
+        };
+        let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
+        sim.add_region(Region { material, shape, density, thermo, velocity: r.velocity.unwrap_or([0.0; 3]) }).map_err(ctx(what))?;
+    }
+    for (i, d) in f.deposits.iter().enumerate() {
+        sim.add_deposit(Deposit { centre: d.centre, radius: d.radius, energy: d.energy }).map_err(ctx(format!("deposits[{i}]")))?;
+    }
+    for (i, v) in f.velocity.iter().enumerate() {
+        if v.kind != "radial" {
+            return Err(scene_err(path, format!("velocity[{i}]: unknown kind '{}' (radial)", v.kind)));
+        }
+        sim.add_velocity(VelocityInit::Radial { centre: v.centre, speed: v.speed }).map_err(ctx(format!("velocity[{i}]")))?;
+    }
+    for (k, v) in &f.controls {
+        sim.set_control(k, *v).map_err(ctx(format!("controls.{k}")))?;
+    }
+    if let Some(t) = f.run.threads {
+        sim.threads = t;
+    }
+    if !(f.run.end_time.is_finite() && f.run.end_time > 0.0) {
+        return Err(scene_err(path, format!("run.end_time must be finite and > 0, got {}", f.run.end_time)));
+    }
+    if let Some(t) = f.output.every_time {
+        if !(t.is_finite() && t > 0.0) {
+            return Err(scene_err(path, format!("output.every_time must be > 0, got {t}")));
+        }
+    }
+    if f.output.every_cycles == Some(0) {
+        return Err(scene_err(path, "output.every_cycles must be >= 1"));
+    }
+    let spec = RunSpec {
+        title: f.title.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+        end_time: f.run.end_time,
+        max_cycles: f.run.max_cycles,
+        output_dir: PathBuf::from(f.output.dir.unwrap_or_else(|| "output".into())),
+        every_time: f.output.every_time,
+        every_cycles: f.output.every_cycles,
+    };
+    Ok((sim, spec))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MIN: &str = r#"
+[grid]
+x = { lo = 0.0, hi = 1.0, cells = 4 }
+y = { lo = 0.0, hi = 1.0, cells = 1 }
+z = { lo = 0.0, hi = 1.0, cells = 1 }
+[[materials]]
+name = "gas"
+model = "ideal_gas"
+gamma = 1.4
+[[regions]]
+material = "gas"
+shape = "all"
+density = 1.0
+pressure = 1.0
+[run]
+end_time = 0.1
+"#;
+
+    #[test]
+    fn minimal_scene_parses() {
+        let (sim, spec) = parse(MIN, Path::new("min.toml")).unwrap();
+        assert_eq!(sim.materials.len(), 1);
+        assert_eq!(spec.end_time, 0.1);
+    }
+
+    #[test]
+    fn unknown_key_names_file_and_line() {
+        let bad = MIN.replace("gamma = 1.4", "gama = 1.4");
+        let e = parse(&bad, Path::new("bad.toml")).unwrap_err();
+        assert_eq!(e.status, Status::ErrScene);
+        assert!(e.message.contains("bad.toml") && e.message.contains("gama") && e.message.contains("line"), "{}", e.message);
+    }
+
+    #[test]
+    fn bad_gamma_names_the_material() {
+        let bad = MIN.replace("gamma = 1.4", "gamma = 0.5");
+        let e = parse(&bad, Path::new("bad.toml")).unwrap_err();
+        assert!(e.message.contains("materials[0]") && e.message.contains("gamma"), "{}", e.message);
+    }
+}

@@ -1,0 +1,855 @@
+//! A simulation: the description a host builds (grid, boundaries, materials, regions), the
+//! lifecycle state machine (describe -> initialize -> step ... ), and field access. The C API
+//! (`ffi`) and the scene runner (`scene`) both drive this type, so they share one code path.
+
+use crate::driver::{Controls, Solver};
+use crate::error::{CelError, Result, Status, check_finite, check_non_negative, check_positive};
+use crate::fields::{Fields, bytes_per_cell};
+use crate::kernels::halo::{self, BoundaryKind, Boundaries, NODE};
+use crate::kernels::summary::Totals;
+use crate::materials::{MAX_MATERIALS, Material, Model, sie_from_pressure};
+use crate::mesh::{Axis, GHOST, Grid};
+use crate::io::{HistoryRow, OutputRecord};
+use crate::regions::Shape;
+
+/// Lifecycle state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Grid, materials, regions may be set; `initialize` not yet called.
+    Describing,
+    /// Initialised: may step, read fields, write output.
+    Running,
+    /// A fatal error or panic happened; only destroy and error queries are allowed.
+    Poisoned,
+}
+
+/// Initial thermodynamic state of a region: density and either energy or pressure.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Thermo {
+    /// Specific internal energy, J/kg.
+    Sie(f64),
+    /// Pressure, Pa (converted with the material's EOS).
+    Pressure(f64),
+}
+
+/// A region fill waiting for `initialize`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Region {
+    /// Material index.
+    pub material: usize,
+    /// Shape.
+    pub shape: Shape,
+    /// Material density in the region, kg/m^3 (ignored for void).
+    pub density: f64,
+    /// Initial energy or pressure.
+    pub thermo: Thermo,
+    /// Initial velocity of the nodes inside, m/s.
+    pub velocity: [f64; 3],
+}
+
+/// Initial velocity fields applied after the regions.
+#[derive(Clone, Debug, PartialEq)]
+pub enum VelocityInit {
+    /// `u = speed * (x - centre) / |x - centre|` (negative speed = inflow), 0 at the centre.
+    Radial {
+        /// Centre.
+        centre: [f64; 3],
+        /// Radial speed, m/s.
+        speed: f64,
+    },
+}
+
+/// An energy deposit applied after the regions (e.g. the Sedov point blast).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Deposit {
+    /// Centre.
+    pub centre: [f64; 3],
+    /// Cells whose centre lies within this radius share the energy (at least the cell holding
+    /// the centre).
+    pub radius: f64,
+    /// Energy inside the domain, J.
+    pub energy: f64,
+}
+
+/// A simulation handle's contents.
+pub struct Simulation {
+    /// Lifecycle phase.
+    pub phase: Phase,
+    /// Axes (x, y, z).
+    pub axes: [Option<Axis>; 3],
+    /// Boundaries.
+    pub bc: Boundaries,
+    /// Materials.
+    pub materials: Vec<Material>,
+    /// Regions in paint order.
+    pub regions: Vec<Region>,
+    /// Velocity fields.
+    pub velocity_init: Vec<VelocityInit>,
+    /// Energy deposits.
+    pub deposits: Vec<Deposit>,
+    /// Sub-cell samples per axis for curved region shapes.
+    pub fill_samples: usize,
+    /// Numerical controls.
+    pub controls: Controls,
+    /// Threads of this handle's pool (0 = CEL_NUM_THREADS or all cores).
+    pub threads: usize,
+    /// Memory budget for the fields in bytes (0 = no limit beyond allocation failure).
+    pub memory_limit: usize,
+    /// The solver, once initialised.
+    pub solver: Option<Solver>,
+    /// This handle's thread pool.
+    pub pool: Option<rayon::ThreadPool>,
+    /// Last error message of this handle.
+    pub last_error: String,
+    /// Why the handle was poisoned.
+    pub poison_reason: String,
+    /// Cycles between history rows.
+    pub history_every: u64,
+    /// History rows recorded so far.
+    pub history: Vec<HistoryRow>,
+    /// Field files written so far (for the XDMF series).
+    pub outputs: Vec<OutputRecord>,
+    /// Wall seconds spent stepping.
+    pub wall_seconds: f64,
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Simulation::new()
+    }
+}
+
+impl Simulation {
+    /// An empty description with symmetry boundaries.
+    pub fn new() -> Simulation {
+        Simulation {
+            phase: Phase::Describing,
+            axes: [None, None, None],
+            bc: [[BoundaryKind::Symmetry; 2]; 3],
+            materials: Vec::new(),
+            regions: Vec::new(),
+            velocity_init: Vec::new(),
+            deposits: Vec::new(),
+            fill_samples: 4,
+            controls: Controls::default(),
+            threads: 0,
+            memory_limit: 0,
+            solver: None,
+            pool: None,
+            last_error: String::new(),
+            poison_reason: String::new(),
+            history_every: 1,
+            history: Vec::new(),
+            outputs: Vec::new(),
+            wall_seconds: 0.0,
+        }
+    }
+
+    fn need(&self, phase: Phase, call: &str) -> Result<()> {
+        if self.phase == Phase::Poisoned {
+            return Err(CelError::new(Status::ErrPoisoned, format!("{call}: handle is poisoned ({}); destroy it", self.poison_reason)));
+        }
+        if self.phase != phase {
+            let msg = match phase {
+                Phase::Describing => format!("{call}: only allowed before cel_sim_initialize"),
+                Phase::Running => format!("{call}: call cel_sim_initialize first"),
+                Phase::Poisoned => unreachable!(),
+            };
+            return Err(CelError::state(msg));
+        }
+        Ok(())
+    }
+
+    /// Marks the handle poisoned.
+    pub fn poison(&mut self, why: &str) {
+        self.phase = Phase::Poisoned;
+        self.poison_reason = why.to_string();
+    }
+
+    /// Sets axis `d` (0, 1, 2).
+    pub fn set_axis(&mut self, d: usize, axis: Axis) -> Result<()> {
+        self.need(Phase::Describing, "cel_grid_set_axis")?;
+        if d > 2 {
+            return Err(CelError::arg("axis", format!("must be 0, 1 or 2, got {d}")));
+        }
+        self.axes[d] = Some(axis);
+        Ok(())
+    }
+
+    /// Sets the boundary kind of face `side` (0 = low, 1 = high) of axis `d`.
+    pub fn set_boundary(&mut self, d: usize, side: usize, kind: BoundaryKind) -> Result<()> {
+        self.need(Phase::Describing, "cel_boundary_set")?;
+        if d > 2 || side > 1 {
+            return Err(CelError::arg("face", format!("axis must be 0-2 and side 0-1, got ({d}, {side})")));
+        }
+        self.bc[d][side] = kind;
+        Ok(())
+    }
+
+    /// Declares a material; returns its id.
+    pub fn add_material(&mut self, m: Material) -> Result<usize> {
+        self.need(Phase::Describing, "cel_material_add")?;
+        if self.materials.iter().any(|x| x.name == m.name) {
+            return Err(CelError::arg("name", format!("material '{}' is already declared", m.name)));
+        }
+        if self.materials.len() >= MAX_MATERIALS {
+            return Err(CelError::arg("material", format!("at most {MAX_MATERIALS} materials per simulation")));
+        }
+        self.materials.push(m);
+        Ok(self.materials.len() - 1)
+    }
+
+    /// Sets the fuzzy-remap priority of a material.
+    pub fn set_priority(&mut self, material: usize, priority: i32) -> Result<()> {
+        self.need(Phase::Describing, "cel_material_set_priority")?;
+        let m = self.materials.get_mut(material).ok_or_else(|| CelError::unknown("material id", material))?;
+        m.priority = priority;
+        Ok(())
+    }
+
+    /// Material id by name.
+    pub fn material_id(&self, name: &str) -> Result<usize> {
+        self.materials.iter().position(|m| m.name == name).ok_or_else(|| CelError::unknown("material", name))
+    }
+
+    /// Adds a region fill.
+    pub fn add_region(&mut self, r: Region) -> Result<()> {
+        self.need(Phase::Describing, "cel_region_fill")?;
+        let m = self.materials.get(r.material).ok_or_else(|| CelError::unknown("material id", r.material))?;
+        let n = self.axes.iter().map(|a| a.as_ref().map(|a| a.cells())).collect::<Option<Vec<_>>>().map(|v| v.iter().product());
+        if matches!(r.shape, Shape::Fractions(_)) && n.is_none() {
+            return Err(CelError::state("cel_region_fill_fractions: set all three grid axes first"));
+        }
+        r.shape.validate(n)?;
+        if !m.is_void() {
+            check_positive("density", r.density)?;
+            match r.thermo {
+                Thermo::Sie(e) => check_non_negative("sie", e)?,
+                Thermo::Pressure(p) => check_non_negative("pressure", p)?,
+            };
+        }
+        for v in r.velocity {
+            check_finite("velocity", v)?;
+        }
+        self.regions.push(r);
+        Ok(())
+    }
+
+    /// Adds a radial velocity field.
+    pub fn add_velocity(&mut self, v: VelocityInit) -> Result<()> {
+        self.need(Phase::Describing, "cel_velocity_set_radial")?;
+        let VelocityInit::Radial { centre, speed } = &v;
+        for c in centre {
+            check_finite("centre", *c)?;
+        }
+        check_finite("speed", *speed)?;
+        self.velocity_init.push(v);
+        Ok(())
+    }
+
+    /// Adds an energy deposit.
+    pub fn add_deposit(&mut self, d: Deposit) -> Result<()> {
+        self.need(Phase::Describing, "cel_region_deposit_energy")?;
+        for c in d.centre {
+            check_finite("centre", c)?;
+        }
+        check_non_negative("radius", d.radius)?;
+        check_positive("energy", d.energy)?;
+        self.deposits.push(d);
+        Ok(())
+    }
+
+    /// Sets the numerical controls (validated).
+    pub fn set_controls(&mut self, c: Controls) -> Result<()> {
+        self.need(Phase::Describing, "cel_sim_set_control")?;
+        if !(c.cfl > 0.0 && c.cfl < 1.0) {
+            return Err(CelError::arg("cfl", format!("must be in (0, 1), got {}", c.cfl)));
+        }
+        if !(c.dt_growth >= 1.0 && c.dt_growth.is_finite()) {
+            return Err(CelError::arg("dt_growth", format!("must be finite and >= 1, got {}", c.dt_growth)));
+        }
+        if !(c.dt_initial_fraction > 0.0 && c.dt_initial_fraction <= 1.0) {
+            return Err(CelError::arg("dt_initial_fraction", format!("must be in (0, 1], got {}", c.dt_initial_fraction)));
+        }
+        if !(c.dt_min_fraction >= 0.0 && c.dt_min_fraction < 1.0) {
+            return Err(CelError::arg("dt_min_fraction", format!("must be in [0, 1), got {}", c.dt_min_fraction)));
+        }
+        if !(c.dt_max > 0.0) {
+            return Err(CelError::arg("dt_max", format!("must be > 0, got {}", c.dt_max)));
+        }
+        check_non_negative("viscosity_quadratic", c.viscosity.quadratic)?;
+        check_non_negative("viscosity_linear", c.viscosity.linear)?;
+        self.controls = c;
+        Ok(())
+    }
+
+    /// Sets one named control (see `cel_sim_set_control`).
+    pub fn set_control(&mut self, name: &str, value: f64) -> Result<()> {
+        self.need(Phase::Describing, "cel_sim_set_control")?;
+        check_finite("value", value).or_else(|e| if name == "dt_max" && value == f64::INFINITY { Ok(value) } else { Err(e) })?;
+        let mut c = self.controls.clone();
+        match name {
+            "cfl" => c.cfl = value,
+            "dt_growth" => c.dt_growth = value,
+            "dt_initial_fraction" => c.dt_initial_fraction = value,
+            "dt_min_fraction" => c.dt_min_fraction = value,
+            "dt_max" => c.dt_max = value,
+            "viscosity_quadratic" => c.viscosity.quadratic = value,
+            "viscosity_linear" => c.viscosity.linear = value,
+            "kinetic_energy_fix" => {
+                if value != 0.0 && value != 1.0 {
+                    return Err(CelError::arg("value", format!("kinetic_energy_fix must be 0 or 1, got {value}")));
+                }
+                c.kinetic_energy_fix = value == 1.0;
+            }
+            "fill_samples" => {
+                if !(1.0..=64.0).contains(&value) || value.fract() != 0.0 {
+                    return Err(CelError::arg("value", format!("fill_samples must be an integer in 1..64, got {value}")));
+                }
+                self.fill_samples = value as usize;
+                return Ok(());
+            }
+            "history_every" => {
+                if !(value >= 1.0 && value.fract() == 0.0) {
+                    return Err(CelError::arg("value", format!("history_every must be an integer >= 1, got {value}")));
+                }
+                self.history_every = value as u64;
+                return Ok(());
+            }
+            _ => {
+                return Err(CelError::unknown(
+                    "control",
+                    format!("{name}' (known: cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every"),
+                ));
+            }
+        }
+        self.set_controls(c)
+    }
+
+    /// Builds the grid, allocates the fields, paints the regions and computes the initial state.
+    pub fn initialize(&mut self) -> Result<()> {
+        self.need(Phase::Describing, "cel_sim_initialize")?;
+        let axes: Vec<&Axis> = self
+            .axes
+            .iter()
+            .enumerate()
+            .map(|(d, a)| a.as_ref().ok_or_else(|| CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))))
+            .collect::<Result<_>>()?;
+        if self.materials.is_empty() {
+            return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
+        }
+        if self.regions.is_empty() {
+            return Err(CelError::state("cel_sim_initialize: no region filled (cel_region_fill_box)"));
+        }
+        let grid = Grid::new([axes[0], axes[1], axes[2]]);
+        let padded = grid.cell_len() as u128;
+        let need = padded * bytes_per_cell(&self.materials) as u128;
+        let limit = if self.memory_limit > 0 { self.memory_limit as u128 } else { available_memory().unwrap_or(u128::MAX) };
+        if need > limit {
+            return Err(CelError::new(
+                Status::ErrMemory,
+                format!("the grid needs about {} MiB of fields but only {} MiB are available", need >> 20, limit >> 20),
+            ));
+        }
+        let threads = resolve_threads(self.threads);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| CelError::new(Status::ErrArg, format!("cannot build a pool of {threads} threads: {e}")))?;
+        let mut fields = pool.install(|| Fields::allocate(&grid, &self.materials))?;
+        pool.install(|| self.paint(&grid, &mut fields))?;
+        let models: Vec<Model> = self.materials.iter().map(|m| m.model.clone()).collect();
+        let mut prio: Vec<i32> = self.materials.iter().map(|m| m.priority).collect();
+        prio.sort_unstable_by(|a, b| b.cmp(a));
+        prio.dedup();
+        let groups = prio
+            .iter()
+            .map(|p| (0..self.materials.len()).filter(|&m| self.materials[m].priority == *p).collect())
+            .collect();
+        // energy scale of the negativity test: the largest initial specific internal or kinetic
+        let u2max = (0..3)
+            .map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b)))
+            .fold(0.0f64, f64::max)
+            .max(1e-30);
+        let sie_scale = fields
+            .mats
+            .iter()
+            .map(|mf| mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max))
+            .collect();
+        let mut solver = Solver {
+            grid,
+            fields,
+            materials: self.materials.clone(),
+            models,
+            groups,
+            bc: self.bc,
+            controls: self.controls.clone(),
+            time: 0.0,
+            cycle: 0,
+            dt_last: 0.0,
+            dt_first: 0.0,
+            initial: Totals::default(),
+            timers: [0.0; 9],
+            sie_scale,
+            energy_unbalanced: 0.0,
+        };
+        pool.install(|| {
+            solver.update_eos();
+            solver.initial = solver.totals();
+        });
+        self.history.push(HistoryRow {
+            time: 0.0,
+            cycle: 0,
+            dt: 0.0,
+            mass: solver.initial.mass,
+            kinetic_energy: solver.initial.kinetic_energy,
+            internal_energy: solver.initial.internal_energy,
+        });
+        self.solver = Some(solver);
+        self.pool = Some(pool);
+        self.phase = Phase::Running;
+        Ok(())
+    }
+
+    fn paint(&self, grid: &Grid, f: &mut Fields) -> Result<()> {
+        let multi = self.materials.len() > 1;
+        let nc = grid.cell_len();
+        let mut covered = vec![0.0f64; nc];
+        for r in &self.regions {
+            let mat = &self.materials[r.material];
+            let sie = match r.thermo {
+                Thermo::Sie(e) => e,
+                Thermo::Pressure(p) => sie_from_pressure(&mat.model, r.density, p)?,
+            };
+            for k in grid.irange(2) {
+                for j in grid.irange(1) {
+                    for i in grid.irange(0) {
+                        let c = grid.c(i, j, k);
+                        let phi = r.shape.fraction(grid, i, j, k, self.fill_samples);
+                        if phi <= 0.0 {
+                            continue;
+                        }
+                        for (m, mf) in f.mats.iter_mut().enumerate() {
+                            let old = if multi { mf.vf[c] } else { covered[c] };
+                            let keep = old * (1.0 - phi);
+                            let new_f = if m == r.material { keep + phi } else { keep };
+                            if m == r.material && !mf.is_void() && new_f > 0.0 {
+                                let m_old = keep * mf.density[c];
+                                let m_new = phi * r.density;
+                                let mass = m_old + m_new;
+                                mf.sie[c] = if mass > 0.0 { (m_old * mf.sie[c] + m_new * sie) / mass } else { sie };
+                                mf.density[c] = mass / new_f;
+                            }
+                            if multi {
+                                mf.vf[c] = new_f;
+                            }
+                        }
+                        covered[c] = covered[c] * (1.0 - phi) + phi;
+                    }
+                }
+            }
+            // node velocities inside the shape
+            let points = !matches!(r.shape, Shape::Fractions(_));
+            for k in grid.nrange(2) {
+                for j in grid.nrange(1) {
+                    for i in grid.nrange(0) {
+                        let p = [grid.nodes[0][i], grid.nodes[1][j], grid.nodes[2][k]];
+                        let inside = if points {
+                            r.shape.contains(p)
+                        } else {
+                            let mut s = 0.0;
+                            let mut cnt = 0.0;
+                            for dk in 0..2 {
+                                for dj in 0..2 {
+                                    for di in 0..2 {
+                                        let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
+                                        if grid.irange(0).contains(&ci) && grid.irange(1).contains(&cj) && grid.irange(2).contains(&ck) {
+                                            s += r.shape.fraction(grid, ci, cj, ck, 1);
+                                            cnt += 1.0;
+                                        }
+                                    }
+                                }
+                            }
+                            s >= 0.5 * cnt
+                        };
+                        if inside {
+                            let n = grid.n(i, j, k);
+                            for d in 0..3 {
+                                f.velocity0[d][n] = r.velocity[d];
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // What no region covered becomes void, if declared.
+        let void = self.materials.iter().position(|m| m.is_void());
+        for k in grid.irange(2) {
+            for j in grid.irange(1) {
+                for i in grid.irange(0) {
+                    let c = grid.c(i, j, k);
+                    let gap = 1.0 - covered[c];
+                    if gap > 1e-12 {
+                        match void {
+                            Some(v) if multi => f.mats[v].vf[c] += gap,
+                            _ => {
+                                return Err(CelError::state(format!(
+                                    "cel_sim_initialize: cell ({}, {}, {}) is only {:.3}% covered by regions and no void material is declared",
+                                    i - GHOST,
+                                    j - GHOST,
+                                    k - GHOST,
+                                    100.0 * covered[c]
+                                )));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        for v in &self.velocity_init {
+            let VelocityInit::Radial { centre, speed } = v;
+            for k in grid.nrange(2) {
+                for j in grid.nrange(1) {
+                    for i in grid.nrange(0) {
+                        let p = [grid.nodes[0][i] - centre[0], grid.nodes[1][j] - centre[1], grid.nodes[2][k] - centre[2]];
+                        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                        let n = grid.n(i, j, k);
+                        for d in 0..3 {
+                            f.velocity0[d][n] = if r > 0.0 { speed * p[d] / r } else { 0.0 };
+                        }
+                    }
+                }
+            }
+        }
+        for d in &self.deposits {
+            let mut cells = Vec::new();
+            let mut mass = 0.0;
+            let cell_mass = |c: usize, v: f64| -> f64 {
+                f.mats.iter().filter(|m| !m.is_void()).map(|m| m.vf_at(c) * m.density[c] * v).sum()
+            };
+            for k in grid.irange(2) {
+                for j in grid.irange(1) {
+                    for i in grid.irange(0) {
+                        let x = [grid.centre(0, i), grid.centre(1, j), grid.centre(2, k)];
+                        let r2: f64 = (0..3).map(|a| (x[a] - d.centre[a]).powi(2)).sum();
+                        if r2 <= d.radius * d.radius {
+                            let c = grid.c(i, j, k);
+                            mass += cell_mass(c, grid.volume(i, j, k));
+                            cells.push(c);
+                        }
+                    }
+                }
+            }
+            if cells.is_empty() {
+                // the cell that holds the centre
+                let idx: Vec<usize> = (0..3)
+                    .map(|a| {
+                        let nodes = &grid.nodes[a];
+                        let r = grid.irange(a);
+                        r.clone().find(|&i| d.centre[a] >= nodes[i] && d.centre[a] <= nodes[i + 1]).unwrap_or(r.start)
+                    })
+                    .collect();
+                let c = grid.c(idx[0], idx[1], idx[2]);
+                mass = cell_mass(c, grid.volume(idx[0], idx[1], idx[2]));
+                cells.push(c);
+            }
+            if mass <= 0.0 {
+                return Err(CelError::state("cel_region_deposit_energy: the deposit lies in cells with no mass"));
+            }
+            let de = d.energy / mass;
+            for c in cells {
+                for m in f.mats.iter_mut().filter(|m| !m.is_void()) {
+                    m.sie[c] += de;
+                }
+            }
+        }
+        for (d, a) in f.velocity0.iter_mut().enumerate() {
+            halo::fill(grid, a, NODE, Some(d), &self.bc);
+        }
+        Ok(())
+    }
+
+    /// The solver, if running.
+    pub fn running(&self, call: &str) -> Result<&Solver> {
+        self.need(Phase::Running, call)?;
+        Ok(self.solver.as_ref().unwrap())
+    }
+
+    /// Takes one step no longer than `dt_cap` (infinite = uncapped). Returns the step taken.
+    pub fn step(&mut self, dt_cap: f64) -> Result<f64> {
+        self.need(Phase::Running, "cel_sim_step")?;
+        if !(dt_cap > 0.0) {
+            return Err(CelError::arg("dt_max", format!("must be > 0, got {dt_cap}")));
+        }
+        let solver = self.solver.as_mut().unwrap();
+        let pool = self.pool.as_ref().unwrap();
+        let every = self.history_every;
+        let t0 = std::time::Instant::now();
+        let r = pool.install(|| {
+            let dt = solver.prepare().min(dt_cap);
+            solver.advance(dt)?;
+            let row = if solver.cycle % every == 0 {
+                let t = solver.totals();
+                Some(HistoryRow {
+                    time: solver.time,
+                    cycle: solver.cycle,
+                    dt,
+                    mass: t.mass,
+                    kinetic_energy: t.kinetic_energy,
+                    internal_energy: t.internal_energy,
+                })
+            } else {
+                None
+            };
+            Ok::<_, CelError>((dt, row))
+        });
+        self.wall_seconds += t0.elapsed().as_secs_f64();
+        match r {
+            Ok((dt, row)) => {
+                self.history.extend(row);
+                Ok(dt)
+            }
+            Err(e) => {
+                if e.status == Status::ErrUnstable {
+                    self.poison(&e.message);
+                }
+                Err(e)
+            }
+        }
+    }
+
+    /// Steps until `t_end` (landing on it exactly); `progress(time, cycle)` may return false to
+    /// stop early. Returns the number of steps taken.
+    pub fn advance_to(&mut self, t_end: f64, mut progress: impl FnMut(f64, u64) -> bool) -> Result<u64> {
+        self.need(Phase::Running, "cel_sim_advance_to")?;
+        check_finite("t_end", t_end)?;
+        let mut steps = 0;
+        loop {
+            let t = self.solver.as_ref().unwrap().time;
+            let left = t_end - t;
+            if left <= 1e-12 * t_end.abs().max(1e-300) {
+                break;
+            }
+            // Avoid a sliver step: split the last two steps evenly when close to t_end.
+            self.step(left)?;
+            steps += 1;
+            let s = self.solver.as_ref().unwrap();
+            if !progress(s.time, s.cycle) {
+                return Err(CelError::new(Status::ErrCancelled, format!("stopped by the progress callback at cycle {}", s.cycle)));
+            }
+        }
+        Ok(steps)
+    }
+
+    /// Interior cell counts.
+    pub fn cells(&self) -> Result<[usize; 3]> {
+        let mut n = [0; 3];
+        for d in 0..3 {
+            n[d] = self.axes[d].as_ref().ok_or_else(|| CelError::state("grid axes not set"))?.cells();
+        }
+        Ok(n)
+    }
+
+    /// Names of the cell fields available for this simulation.
+    pub fn field_names(&self) -> Vec<String> {
+        let mut v: Vec<String> =
+            ["density", "pressure", "sie", "sound_speed", "velocity_x", "velocity_y", "velocity_z", "viscosity"].iter().map(|s| s.to_string()).collect();
+        if self.materials.len() > 1 {
+            for m in &self.materials {
+                v.push(format!("volume_fraction/{}", m.name));
+            }
+            for m in self.materials.iter().filter(|m| !m.is_void()) {
+                v.push(format!("density/{}", m.name));
+                v.push(format!("sie/{}", m.name));
+            }
+        }
+        v
+    }
+
+    /// Copies cell field `name` (interior, x fastest) into `out` (length = cell count).
+    pub fn read_field(&self, name: &str, out: &mut [f64]) -> Result<()> {
+        let s = self.running("cel_field_read")?;
+        let g = &s.grid;
+        let n = g.interior_cells();
+        if out.len() != n {
+            return Err(CelError::new(Status::ErrSize, format!("argument 'len': field '{name}' has {n} values, buffer holds {}", out.len())));
+        }
+        let f = &s.fields;
+        let mat_of = |prefix: &str| -> Result<Option<usize>> {
+            match name.strip_prefix(prefix) {
+                Some(m) => Ok(Some(self.material_id(m)?)),
+                None => Ok(None),
+            }
+        };
+        let ns = g.nstride();
+        let node_avg = |a: &[f64], i: usize, j: usize, k: usize| {
+            let n0 = g.n(i, j, k);
+            let mut s = 0.0;
+            for dk in 0..2 {
+                for dj in 0..2 {
+                    for di in 0..2 {
+                        s += a[n0 + di * ns[0] + dj * ns[1] + dk * ns[2]];
+                    }
+                }
+            }
+            0.125 * s
+        };
+        enum Src<'a> {
+            Cell(&'a [f64]),
+            Node(&'a [f64]),
+            Sie,
+            Visc,
+            Vf(usize),
+            MatCell(&'a [f64], usize),
+        }
+        let src = match name {
+            "density" => Src::Cell(&f.density),
+            "pressure" => Src::Cell(&f.pressure),
+            "sound_speed" => Src::Cell(&f.sound_speed),
+            "sie" => Src::Sie,
+            "viscosity" => Src::Visc,
+            "velocity_x" => Src::Node(&f.velocity0[0]),
+            "velocity_y" => Src::Node(&f.velocity0[1]),
+            "velocity_z" => Src::Node(&f.velocity0[2]),
+            _ => {
+                if let Some(m) = mat_of("volume_fraction/")? {
+                    if self.materials.len() == 1 {
+                        return Err(CelError::unknown("field (single-material scene has no volume fractions)", name));
+                    }
+                    Src::Vf(m)
+                } else if let Some(m) = mat_of("density/")? {
+                    let mf = &f.mats[m];
+                    if mf.is_void() {
+                        return Err(CelError::unknown("field (void has no density)", name));
+                    }
+                    Src::MatCell(&mf.density, m)
+                } else if let Some(m) = mat_of("sie/")? {
+                    let mf = &f.mats[m];
+                    if mf.is_void() {
+                        return Err(CelError::unknown("field (void has no energy)", name));
+                    }
+                    Src::MatCell(&mf.sie, m)
+                } else {
+                    return Err(CelError::unknown("field", format!("{name}' (known: {}", self.field_names().join(", ") + ")")));
+                }
+            }
+        };
+        let mut o = 0;
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    let c = g.c(i, j, k);
+                    out[o] = match &src {
+                        Src::Cell(a) => a[c],
+                        Src::Node(a) => node_avg(a, i, j, k),
+                        Src::Visc => f.viscosity[0][c] + f.viscosity[1][c] + f.viscosity[2][c],
+                        Src::Vf(m) => f.mats[*m].vf[c],
+                        Src::MatCell(a, m) => {
+                            if f.mats[*m].vf_at(c) > 0.0 {
+                                a[c]
+                            } else {
+                                0.0
+                            }
+                        }
+                        Src::Sie => {
+                            let (mut m, mut e) = (0.0, 0.0);
+                            for mf in f.mats.iter().filter(|m| !m.is_void()) {
+                                let mm = mf.vf_at(c) * mf.density[c];
+                                m += mm;
+                                e += mm * mf.sie[c];
+                            }
+                            if m > 0.0 { e / m } else { 0.0 }
+                        }
+                    };
+                    o += 1;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Simulation {
+    /// Writes `fields_<cycle>.h5`, `fields.xmf`, `history.csv` and `summary.json` into `dir`.
+    pub fn write_output(&mut self, dir: &std::path::Path) -> Result<()> {
+        let solver = self.running("cel_output_write")?;
+        std::fs::create_dir_all(dir).map_err(|e| CelError::io(dir, e))?;
+        let names = self.field_names();
+        let n = solver.grid.interior_cells();
+        let mut data = Vec::with_capacity(names.len());
+        for name in &names {
+            let mut v = vec![0.0; n];
+            self.read_field(name, &mut v)?;
+            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                return Err(CelError::new(Status::ErrUnstable, format!("cel_output_write: field '{name}' has a non-finite value at cell {i}; not written")));
+            }
+            data.push(v);
+        }
+        let g = &solver.grid;
+        let nodes: Vec<&[f64]> = (0..3).map(|d| &g.nodes[d][GHOST..GHOST + g.cells[d] + 1]).collect();
+        let fields: Vec<crate::io::hdf5_fields::NamedField> =
+            names.iter().zip(&data).map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
+        let file = crate::io::field_file_name(solver.cycle);
+        crate::io::hdf5_fields::write(&dir.join(&file), solver.time, solver.cycle, [nodes[0], nodes[1], nodes[2]], g.cells, &fields)?;
+        let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
+        self.outputs.retain(|r| r.file != file);
+        self.outputs.push(OutputRecord { time, cycle, file });
+        crate::io::atomic_write(&dir.join("fields.xmf"), crate::io::xdmf(&self.outputs, cells, &names).as_bytes())?;
+        crate::io::atomic_write(&dir.join("history.csv"), crate::io::history_csv(&self.history).as_bytes())?;
+        crate::io::atomic_write(&dir.join("summary.json"), self.summary_json()?.as_bytes())?;
+        Ok(())
+    }
+
+    /// `summary.json` text: cells, cycles, wall seconds, cell-updates per second, conservation
+    /// errors, kernel time shares.
+    pub fn summary_json(&self) -> Result<String> {
+        let s = self.running("summary")?;
+        let pool = self.pool.as_ref().unwrap();
+        let t = pool.install(|| s.totals());
+        let cells = s.grid.interior_cells();
+        let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
+        let total_kernel: f64 = s.timers.iter().sum();
+        let shares: serde_json::Map<String, serde_json::Value> = crate::driver::KERNELS
+            .iter()
+            .zip(s.timers)
+            .map(|(k, v)| (k.to_string(), serde_json::json!(if total_kernel > 0.0 { v / total_kernel } else { 0.0 })))
+            .collect();
+        let v = serde_json::json!({
+            "version": crate::VERSION,
+            "cells": cells,
+            "grid": s.grid.cells,
+            "materials": self.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
+            "threads": pool.current_num_threads(),
+            "cycles": s.cycle,
+            "time_s": s.time,
+            "wall_seconds": self.wall_seconds,
+            "cell_updates_per_second": if self.wall_seconds > 0.0 { (cells as f64 * s.cycle as f64) / self.wall_seconds } else { 0.0 },
+            "mass_kg": t.mass,
+            "total_energy_J": t.total_energy(),
+            "mass_relative_error": rel(t.mass, s.initial.mass),
+            "energy_relative_error": rel(t.total_energy(), s.initial.total_energy()),
+            "energy_unbalanced_by_remap_J": s.energy_unbalanced,
+            "kernel_time_share": shares,
+        });
+        Ok(serde_json::to_string_pretty(&v).unwrap() + "\n")
+    }
+}
+
+/// Threads for a handle: explicit, else `CEL_NUM_THREADS`, else all cores.
+pub fn resolve_threads(requested: usize) -> usize {
+    if requested > 0 {
+        return requested;
+    }
+    if let Some(n) = std::env::var("CEL_NUM_THREADS").ok().and_then(|s| s.parse::<usize>().ok()).filter(|&n| n > 0) {
+        return n;
+    }
+    std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)
+}
+
+/// Physical memory available now (Linux `MemAvailable`), bytes.
+pub fn available_memory() -> Option<u128> {
+    let s = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = s.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u128 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
