@@ -15,17 +15,8 @@ fn main() {
         .map(PathBuf::from)
         .unwrap_or_else(|| crate_dir.join("include"));
     std::fs::create_dir_all(&out).unwrap();
-    // Only the FFI layer goes into the header.
-    let mut builder = cbindgen::Builder::new().with_config(config);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(crate_dir.join("src/ffi"))
-        .expect("src/ffi")
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x == "rs"))
-        .collect();
-    files.sort();
-    for f in files {
-        builder = builder.with_src(f);
-    }
+    // Only the FFI layer goes into the header (cbindgen follows its `mod` declarations).
+    let builder = cbindgen::Builder::new().with_config(config).with_src(crate_dir.join("src/ffi/mod.rs"));
     match builder.generate()
     {
         Ok(b) => {

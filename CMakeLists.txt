@@ -1,0 +1,81 @@
+# cel3d: builds the Rust crate through cargo, then the C and Fortran examples, and registers
+# them with ctest (labels c, fortran). A missing Fortran compiler is reported as skipped.
+cmake_minimum_required(VERSION 3.22)
+project(cel3d VERSION 0.1.0 LANGUAGES C)
+
+option(CEL3D_WITH_HDF5 "build with the cargo feature hdf5" ON)
+set(CEL3D_CARGO_PROFILE release CACHE STRING "cargo profile for the library")
+find_program(CARGO_EXECUTABLE cargo REQUIRED HINTS $ENV{HOME}/.cargo/bin)
+
+include(CheckLanguage)
+check_language(Fortran)
+if(CMAKE_Fortran_COMPILER)
+  enable_language(Fortran)
+endif()
+
+set(features "")
+if(CEL3D_WITH_HDF5)
+  list(APPEND features hdf5)
+endif()
+list(JOIN features "," features_csv)
+set(cargo_features_arg --no-default-features)
+if(features_csv)
+  list(APPEND cargo_features_arg --features=${features_csv})
+endif()
+
+set(CARGO_TARGET_DIR ${CMAKE_SOURCE_DIR}/target CACHE PATH "cargo target directory (shared with cargo test)")
+set(CEL3D_LIBDIR ${CARGO_TARGET_DIR}/${CEL3D_CARGO_PROFILE})
+set(CEL3D_INCDIR ${CMAKE_SOURCE_DIR}/include)
+
+add_custom_target(cel3d_cargo ALL
+  COMMAND ${CMAKE_COMMAND} -E env CARGO_TARGET_DIR=${CARGO_TARGET_DIR}
+          ${CARGO_EXECUTABLE} build --profile ${CEL3D_CARGO_PROFILE} --lib --bin cel3d
+          --manifest-path ${CMAKE_SOURCE_DIR}/Cargo.toml ${cargo_features_arg}
+  BYPRODUCTS ${CEL3D_LIBDIR}/libcel3d.so ${CEL3D_LIBDIR}/libcel3d.a
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} USES_TERMINAL)
+
+add_library(cel3d_shared SHARED IMPORTED GLOBAL)
+set_target_properties(cel3d_shared PROPERTIES IMPORTED_LOCATION ${CEL3D_LIBDIR}/libcel3d.so
+  IMPORTED_SONAME libcel3d.so INTERFACE_INCLUDE_DIRECTORIES ${CEL3D_INCDIR})
+add_dependencies(cel3d_shared cel3d_cargo)
+
+enable_testing()
+set(warn -Wall -Wextra -Werror)
+
+add_executable(c_sod c-examples/sod.c)
+target_compile_options(c_sod PRIVATE ${warn})
+target_link_libraries(c_sod PRIVATE cel3d_shared m)
+add_executable(c_bad_input c-examples/bad_input.c)
+target_compile_options(c_bad_input PRIVATE ${warn})
+target_link_libraries(c_bad_input PRIVATE cel3d_shared m)
+
+foreach(axis x y z)
+  add_test(NAME c_sod_${axis}_100 COMMAND c_sod ${axis} 100)
+  set_tests_properties(c_sod_${axis}_100 PROPERTIES LABELS c)
+endforeach()
+add_test(NAME c_sod_x_200 COMMAND c_sod x 200)
+add_test(NAME c_bad_input COMMAND c_bad_input)
+set_tests_properties(c_sod_x_200 c_bad_input PROPERTIES LABELS c)
+
+find_program(VALGRIND valgrind)
+if(VALGRIND)
+  add_test(NAME c_bad_input_valgrind
+    COMMAND ${VALGRIND} --error-exitcode=9 --leak-check=full --errors-for-leak-kinds=definite $<TARGET_FILE:c_bad_input>)
+  set_tests_properties(c_bad_input_valgrind PROPERTIES LABELS "c;valgrind" ENVIRONMENT "CEL_NUM_THREADS=1")
+else()
+  add_test(NAME c_bad_input_valgrind COMMAND ${CMAKE_COMMAND} -E echo "valgrind not installed")
+  set_tests_properties(c_bad_input_valgrind PROPERTIES LABELS "c;valgrind" SKIP_REGULAR_EXPRESSION "not installed")
+endif()
+
+if(CMAKE_Fortran_COMPILER)
+  add_library(cel3d_fortran STATIC include/cel3d.f90)
+  set_target_properties(cel3d_fortran PROPERTIES Fortran_MODULE_DIRECTORY ${CMAKE_BINARY_DIR}/mod)
+  target_include_directories(cel3d_fortran PUBLIC ${CMAKE_BINARY_DIR}/mod)
+  add_executable(f_sedov fortran-examples/sedov.f90)
+  target_link_libraries(f_sedov PRIVATE cel3d_fortran cel3d_shared)
+  add_test(NAME f_sedov_32 COMMAND f_sedov 32)
+  set_tests_properties(f_sedov_32 PROPERTIES LABELS fortran)
+else()
+  add_test(NAME f_sedov_32 COMMAND ${CMAKE_COMMAND} -E echo "Fortran compiler not found: skipped")
+  set_tests_properties(f_sedov_32 PROPERTIES LABELS fortran SKIP_REGULAR_EXPRESSION "skipped")
+endif()

@@ -1,0 +1,401 @@
+! cel3d Fortran 2003 module: bind(C) interfaces to every function of cel3d.h, plus wrappers that
+! trim and NUL-terminate strings and convert C strings to Fortran. Hand-written; a test checks
+! that every function of the header has an interface here (tests/header.rs).
+!
+! Conventions: status codes are integer(c_int32_t), 0 = CEL_OK, < 0 error, > 0 warning. Units SI.
+! Cell arrays are x fastest, i.e. a Fortran array dimensioned (nx, ny, nz). The handle is a
+! type(c_ptr) (test it with c_associated); destroy it with cel_sim_destroy(sim).
+module cel3d
+  use, intrinsic :: iso_c_binding
+  implicit none
+  private :: c_to_f
+
+  integer(c_int32_t), parameter :: CEL_OK = 0, CEL_ERR_NULL = -1, CEL_ERR_ARG = -2, &
+       CEL_ERR_SIZE = -3, CEL_ERR_WRONG_STATE = -4, CEL_ERR_UNKNOWN = -5, CEL_ERR_IO = -6, &
+       CEL_ERR_UNSTABLE = -7, CEL_ERR_POISONED = -8, CEL_ERR_PANIC = -9, CEL_ERR_NOT_BUILT = -10, &
+       CEL_ERR_SCENE = -11, CEL_ERR_MEMORY = -12, CEL_ERR_CANCELLED = -13, CEL_WARN_END_TIME = 1
+
+  type, bind(C) :: cel_config
+     integer(c_int64_t) :: struct_size = 24
+     integer(c_int64_t) :: threads = 0
+     integer(c_int64_t) :: memory_limit_bytes = 0
+  end type cel_config
+
+  type, bind(C) :: cel_summary
+     integer(c_int64_t) :: struct_size = 104
+     real(c_double) :: time = 0
+     integer(c_int64_t) :: cycle = 0
+     real(c_double) :: mass = 0
+     real(c_double) :: momentum(3) = 0
+     real(c_double) :: internal_energy = 0
+     real(c_double) :: kinetic_energy = 0
+     real(c_double) :: total_energy = 0
+     real(c_double) :: mass_error = 0
+     real(c_double) :: energy_error = 0
+     real(c_double) :: dt = 0
+  end type cel_summary
+
+  interface
+     function cel_version() bind(C, name="cel_version") result(v)
+       import :: c_int32_t
+       integer(c_int32_t) :: v
+     end function
+     function c_cel_version_string() bind(C, name="cel_version_string") result(p)
+       import :: c_ptr
+       type(c_ptr) :: p
+     end function
+     function cel_abi_version() bind(C, name="cel_abi_version") result(v)
+       import :: c_int32_t
+       integer(c_int32_t) :: v
+     end function
+     function c_cel_status_message(code) bind(C, name="cel_status_message") result(p)
+       import :: c_ptr, c_int32_t
+       integer(c_int32_t), value :: code
+       type(c_ptr) :: p
+     end function
+     function c_cel_last_error() bind(C, name="cel_last_error") result(p)
+       import :: c_ptr
+       type(c_ptr) :: p
+     end function
+     function c_cel_has_feature(name) bind(C, name="cel_has_feature") result(r)
+       import :: c_char, c_int32_t
+       character(kind=c_char), dimension(*), intent(in) :: name
+       integer(c_int32_t) :: r
+     end function
+     function c_cel_sim_create(config, sim) bind(C, name="cel_sim_create") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: config
+       type(c_ptr), intent(out) :: sim
+       integer(c_int32_t) :: st
+     end function
+     subroutine c_cel_sim_destroy(sim) bind(C, name="cel_sim_destroy")
+       import :: c_ptr
+       type(c_ptr), intent(inout) :: sim
+     end subroutine
+     function c_cel_sim_last_error(sim) bind(C, name="cel_sim_last_error") result(p)
+       import :: c_ptr
+       type(c_ptr), value :: sim
+       type(c_ptr) :: p
+     end function
+     function c_cel_sim_set_control(sim, name, value) bind(C, name="cel_sim_set_control") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       real(c_double), value :: value
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_initialize(sim) bind(C, name="cel_sim_initialize") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_step(sim, dt_taken) bind(C, name="cel_sim_step") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), intent(out) :: dt_taken
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_advance_to(sim, t_end, progress, user) bind(C, name="cel_sim_advance_to") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_funptr
+       type(c_ptr), value :: sim
+       real(c_double), value :: t_end
+       type(c_funptr), value :: progress
+       type(c_ptr), value :: user
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_time(sim, time) bind(C, name="cel_sim_time") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), intent(out) :: time
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_cycle(sim, cycle) bind(C, name="cel_sim_cycle") result(st)
+       import :: c_ptr, c_int64_t, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int64_t), intent(out) :: cycle
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_state(sim) bind(C, name="cel_sim_state") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t) :: st
+     end function
+     function cel_grid_set_uniform(sim, axis, lo, hi, cells) bind(C, name="cel_grid_set_uniform") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: axis
+       real(c_double), value :: lo, hi
+       integer(c_int64_t), value :: cells
+       integer(c_int32_t) :: st
+     end function
+     function cel_grid_set_nodes(sim, axis, nodes, count) bind(C, name="cel_grid_set_nodes") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: axis
+       real(c_double), dimension(*), intent(in) :: nodes
+       integer(c_int64_t), value :: count
+       integer(c_int32_t) :: st
+     end function
+     function cel_grid_set_graded(sim, axis, segments, count) bind(C, name="cel_grid_set_graded") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: axis
+       real(c_double), dimension(*), intent(in) :: segments
+       integer(c_int64_t), value :: count
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_boundary_set(sim, axis, side, kind) bind(C, name="cel_boundary_set") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: axis, side
+       character(kind=c_char), dimension(*), intent(in) :: kind
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_material_add_ideal_gas(sim, name, gamma, id) bind(C, name="cel_material_add_ideal_gas") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       real(c_double), value :: gamma
+       integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_material_add_void(sim, name, id) bind(C, name="cel_material_add_void") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function cel_material_set_priority(sim, material, priority) bind(C, name="cel_material_set_priority") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material, priority
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_fill_all(sim, material, density, sie, velocity) bind(C, name="cel_region_fill_all") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), value :: density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_fill_box(sim, material, lo, hi, density, sie, velocity) bind(C, name="cel_region_fill_box") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), dimension(3), intent(in) :: lo, hi
+       real(c_double), value :: density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_fill_sphere(sim, material, centre, radius, density, sie, velocity) &
+          bind(C, name="cel_region_fill_sphere") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), dimension(3), intent(in) :: centre
+       real(c_double), value :: radius, density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_fill_cylinder(sim, material, base, axis, radius, density, sie, velocity) &
+          bind(C, name="cel_region_fill_cylinder") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), dimension(3), intent(in) :: base, axis
+       real(c_double), value :: radius, density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_fill_fractions(sim, material, fractions, len, density, sie, velocity) &
+          bind(C, name="cel_region_fill_fractions") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), dimension(*), intent(in) :: fractions
+       integer(c_int64_t), value :: len
+       real(c_double), value :: density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     function cel_region_deposit_energy(sim, centre, radius, energy) bind(C, name="cel_region_deposit_energy") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), dimension(3), intent(in) :: centre
+       real(c_double), value :: radius, energy
+       integer(c_int32_t) :: st
+     end function
+     function cel_velocity_set_radial(sim, centre, speed) bind(C, name="cel_velocity_set_radial") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), dimension(3), intent(in) :: centre
+       real(c_double), value :: speed
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_field_shape(sim, name, shape) bind(C, name="cel_field_shape") result(st)
+       import :: c_ptr, c_char, c_int64_t, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       integer(c_int64_t), dimension(3), intent(out) :: shape
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_field_read(sim, name, buffer, len) bind(C, name="cel_field_read") result(st)
+       import :: c_ptr, c_char, c_double, c_int64_t, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       real(c_double), dimension(*), intent(out) :: buffer
+       integer(c_int64_t), value :: len
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_summary(sim, out) bind(C, name="cel_sim_summary") result(st)
+       import :: c_ptr, c_int32_t, cel_summary
+       type(c_ptr), value :: sim
+       type(cel_summary), intent(inout) :: out
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_output_write(sim, dir) bind(C, name="cel_output_write") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: dir
+       integer(c_int32_t) :: st
+     end function
+     function cel_verify_riemann_density(gamma, left, right, x0, t, lo, hi, n, density) &
+          bind(C, name="cel_verify_riemann_density") result(st)
+       import :: c_double, c_int64_t, c_int32_t
+       real(c_double), value :: gamma
+       real(c_double), dimension(3), intent(in) :: left, right
+       real(c_double), value :: x0, t, lo, hi
+       integer(c_int64_t), value :: n
+       real(c_double), dimension(*), intent(out) :: density
+       integer(c_int32_t) :: st
+     end function
+     function c_strlen(s) bind(C, name="strlen") result(n)
+       import :: c_ptr, c_size_t
+       type(c_ptr), value :: s
+       integer(c_size_t) :: n
+     end function
+  end interface
+
+contains
+
+  ! C string -> Fortran string (copy).
+  function c_to_f(p) result(s)
+    type(c_ptr), intent(in) :: p
+    character(len=:), allocatable :: s
+    character(kind=c_char), pointer :: chars(:)
+    integer :: i, n
+    if (.not. c_associated(p)) then
+       s = ''
+       return
+    end if
+    n = int(c_strlen(p))
+    call c_f_pointer(p, chars, [n])
+    allocate(character(len=n) :: s)
+    do i = 1, n
+       s(i:i) = chars(i)
+    end do
+  end function
+
+  function cel_version_string() result(s)
+    character(len=:), allocatable :: s
+    s = c_to_f(c_cel_version_string())
+  end function
+
+  function cel_status_message(code) result(s)
+    integer(c_int32_t), intent(in) :: code
+    character(len=:), allocatable :: s
+    s = c_to_f(c_cel_status_message(code))
+  end function
+
+  function cel_last_error() result(s)
+    character(len=:), allocatable :: s
+    s = c_to_f(c_cel_last_error())
+  end function
+
+  function cel_sim_last_error(sim) result(s)
+    type(c_ptr), intent(in) :: sim
+    character(len=:), allocatable :: s
+    s = c_to_f(c_cel_sim_last_error(sim))
+  end function
+
+  function cel_has_feature(name) result(r)
+    character(len=*), intent(in) :: name
+    integer(c_int32_t) :: r
+    r = c_cel_has_feature(trim(name) // c_null_char)
+  end function
+
+  ! Creates a handle with `threads` threads (0 = CEL_NUM_THREADS or all cores).
+  function cel_sim_create(sim, threads) result(st)
+    type(c_ptr), intent(out) :: sim
+    integer, intent(in), optional :: threads
+    integer(c_int32_t) :: st
+    type(cel_config), target :: cfg
+    cfg%struct_size = 24
+    if (present(threads)) cfg%threads = threads
+    st = c_cel_sim_create(c_loc(cfg), sim)
+  end function
+
+  subroutine cel_sim_destroy(sim)
+    type(c_ptr), intent(inout) :: sim
+    call c_cel_sim_destroy(sim)
+  end subroutine
+
+  function cel_sim_set_control(sim, name, value) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(in) :: value
+    integer(c_int32_t) :: st
+    st = c_cel_sim_set_control(sim, trim(name) // c_null_char, value)
+  end function
+
+  function cel_boundary_set(sim, axis, side, kind) result(st)
+    type(c_ptr), intent(in) :: sim
+    integer(c_int32_t), intent(in) :: axis, side
+    character(len=*), intent(in) :: kind
+    integer(c_int32_t) :: st
+    st = c_cel_boundary_set(sim, axis, side, trim(kind) // c_null_char)
+  end function
+
+  function cel_material_add_ideal_gas(sim, name, gamma, id) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(in) :: gamma
+    integer(c_int32_t), intent(out) :: id
+    integer(c_int32_t) :: st
+    st = c_cel_material_add_ideal_gas(sim, trim(name) // c_null_char, gamma, id)
+  end function
+
+  function cel_material_add_void(sim, name, id) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    integer(c_int32_t), intent(out) :: id
+    integer(c_int32_t) :: st
+    st = c_cel_material_add_void(sim, trim(name) // c_null_char, id)
+  end function
+
+  function cel_field_shape(sim, name, shape) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    integer(c_int64_t), intent(out) :: shape(3)
+    integer(c_int32_t) :: st
+    st = c_cel_field_shape(sim, trim(name) // c_null_char, shape)
+  end function
+
+  ! Reads a cell field into buffer(nx, ny, nz) (or any contiguous array of nx*ny*nz values).
+  function cel_field_read(sim, name, buffer) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(out), contiguous :: buffer(:, :, :)
+    integer(c_int32_t) :: st
+    st = c_cel_field_read(sim, trim(name) // c_null_char, buffer, int(size(buffer), c_int64_t))
+  end function
+
+  function cel_output_write(sim, dir) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: dir
+    integer(c_int32_t) :: st
+    st = c_cel_output_write(sim, trim(dir) // c_null_char)
+  end function
+end module cel3d
