@@ -19,3 +19,8 @@ pub mod verify;
 
 /// Library version (from Cargo.toml).
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The C header as generated from `src/ffi` by this build (the drift test compares it with the
+/// committed `include/cel3d.h`).
+#[doc(hidden)]
+pub const GENERATED_HEADER: &str = include_str!(concat!(env!("OUT_DIR"), "/cel3d.h"));

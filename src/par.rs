@@ -32,17 +32,28 @@ impl<'a> Out<'a> {
     /// Writes element `i`. Callers guarantee no other task writes `i` during the loop.
     #[inline(always)]
     pub fn set(&self, i: usize, v: f64) {
-        assert!(i < self.len);
-        // SAFETY: bounds checked; disjointness is the loop's contract (module docs).
+        debug_assert!(i < self.len);
+        if i >= self.len {
+            out_of_bounds(i, self.len);
+        }
+        // SAFETY: bounds checked above; disjointness is the loop's contract (module docs).
         unsafe { *self.ptr.add(i) = v }
     }
     /// Reads element `i` that this task itself owns.
     #[inline(always)]
     pub fn get(&self, i: usize) -> f64 {
-        assert!(i < self.len);
-        // SAFETY: bounds checked; only the owning task reads an element it writes.
+        if i >= self.len {
+            out_of_bounds(i, self.len);
+        }
+        // SAFETY: bounds checked above; only the owning task reads an element it writes.
         unsafe { *self.ptr.add(i) }
     }
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_bounds(i: usize, len: usize) -> ! {
+    panic!("kernel write out of bounds: index {i}, length {len}")
 }
 
 /// Runs `f(k)` for every plane `k` in `range`, in parallel on the current rayon pool.

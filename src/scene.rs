@@ -289,7 +289,7 @@ end_time = 0.1
     #[test]
     fn unknown_key_names_file_and_line() {
         let bad = MIN.replace("gamma = 1.4", "gama = 1.4");
-        let e = parse(&bad, Path::new("bad.toml")).unwrap_err();
+        let e = parse(&bad, Path::new("bad.toml")).err().unwrap();
         assert_eq!(e.status, Status::ErrScene);
         assert!(e.message.contains("bad.toml") && e.message.contains("gama") && e.message.contains("line"), "{}", e.message);
     }
@@ -297,7 +297,7 @@ end_time = 0.1
     #[test]
     fn bad_gamma_names_the_material() {
         let bad = MIN.replace("gamma = 1.4", "gamma = 0.5");
-        let e = parse(&bad, Path::new("bad.toml")).unwrap_err();
+        let e = parse(&bad, Path::new("bad.toml")).err().unwrap();
         assert!(e.message.contains("materials[0]") && e.message.contains("gamma"), "{}", e.message);
     }
 }

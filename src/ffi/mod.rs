@@ -210,3 +210,46 @@ pub unsafe extern "C" fn cel_has_feature(name: *const c_char) -> i32 {
         _ => 0,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn header_constants_match_the_status_table() {
+        let consts = [
+            (CEL_OK, Status::Ok),
+            (CEL_ERR_NULL, Status::ErrNull),
+            (CEL_ERR_ARG, Status::ErrArg),
+            (CEL_ERR_SIZE, Status::ErrSize),
+            (CEL_ERR_WRONG_STATE, Status::ErrWrongState),
+            (CEL_ERR_UNKNOWN, Status::ErrUnknown),
+            (CEL_ERR_IO, Status::ErrIo),
+            (CEL_ERR_UNSTABLE, Status::ErrUnstable),
+            (CEL_ERR_POISONED, Status::ErrPoisoned),
+            (CEL_ERR_PANIC, Status::ErrPanic),
+            (CEL_ERR_NOT_BUILT, Status::ErrNotBuilt),
+            (CEL_ERR_SCENE, Status::ErrScene),
+            (CEL_ERR_MEMORY, Status::ErrMemory),
+            (CEL_ERR_CANCELLED, Status::ErrCancelled),
+            (CEL_WARN_END_TIME, Status::WarnEndTime),
+        ];
+        assert_eq!(consts.len(), Status::ALL.len(), "every status needs a CEL_ constant");
+        for (c, s) in consts {
+            assert_eq!(c, s.code(), "{s:?}");
+            assert_eq!(Status::from_code(c), Some(s));
+        }
+        let mut codes: Vec<i32> = Status::ALL.iter().map(|s| s.code()).collect();
+        codes.sort();
+        codes.dedup();
+        assert_eq!(codes.len(), Status::ALL.len(), "codes are never reused");
+    }
+
+    #[test]
+    fn version_macro_combines_the_parts() {
+        assert_eq!(CEL_VERSION, 100);
+        assert_eq!(cel_version(), CEL_VERSION);
+        let s = unsafe { CStr::from_ptr(cel_version_string()) }.to_str().unwrap();
+        assert_eq!(s, format!("{CEL_VERSION_MAJOR}.{CEL_VERSION_MINOR}.{CEL_VERSION_PATCH}"));
+    }
+}

@@ -4,6 +4,7 @@
 //! needs refreshed.
 
 use crate::mesh::{GHOST, Grid};
+use crate::par::{Out, for_planes};
 
 /// Boundary kind of one face of the domain.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -65,6 +66,8 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd_axis: Option<usize>, 
     let node_layout = loc.contains(&Loc::Node);
     let (dims, stride) = if node_layout { (grid.ndim(), grid.nstride()) } else { (grid.cdim(), grid.cstride()) };
     let g = GHOST;
+    // Axes one after another (later axes then copy the ghosts of earlier ones: corners are
+    // filled); within an axis the rows are independent and run in parallel.
     for ax in 0..3 {
         let n = grid.cells[ax];
         let (o1, o2) = match ax {
@@ -73,34 +76,42 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd_axis: Option<usize>, 
             _ => (0, 1),
         };
         let odd = odd_axis == Some(ax);
-        for b in 0..dims[o2] {
-            for a1 in 0..dims[o1] {
-                let base = a1 * stride[o1] + b * stride[o2];
-                let at = |i: usize| base + i * stride[ax];
-                for side in 0..2 {
-                    let kind = bc[ax][side];
-                    for s in 0..g {
-                        // (ghost index, source index)
-                        let (dst, src) = match (loc[ax], side, kind) {
-                            (Loc::Cell, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + s),
-                            (Loc::Cell, _, BoundaryKind::Symmetry) => (g + n + s, g + n - 1 - s),
-                            (Loc::Cell, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
-                            (Loc::Cell, _, BoundaryKind::Outflow) => (g + n + s, g + n - 1),
-                            (Loc::Node, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + 1 + s),
-                            (Loc::Node, _, BoundaryKind::Symmetry) => (g + n + 1 + s, g + n - 1 - s),
-                            (Loc::Node, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
-                            (Loc::Node, _, BoundaryKind::Outflow) => (g + n + 1 + s, g + n),
-                        };
-                        let v = a[at(src)];
-                        a[at(dst)] = if odd && kind == BoundaryKind::Symmetry { -v } else { v };
-                    }
-                    if odd && kind == BoundaryKind::Symmetry && loc[ax] == Loc::Node {
-                        let bnd = if side == 0 { g } else { g + n };
-                        a[at(bnd)] = 0.0;
-                    }
-                }
+        // (ghost index, source index, negate) for both sides
+        let mut pairs = [(0usize, 0usize, false); 2 * GHOST];
+        let mut zero = [None; 2];
+        for side in 0..2 {
+            let kind = bc[ax][side];
+            let flip = odd && kind == BoundaryKind::Symmetry;
+            for s in 0..g {
+                let (dst, src) = match (loc[ax], side, kind) {
+                    (Loc::Cell, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + s),
+                    (Loc::Cell, _, BoundaryKind::Symmetry) => (g + n + s, g + n - 1 - s),
+                    (Loc::Cell, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
+                    (Loc::Cell, _, BoundaryKind::Outflow) => (g + n + s, g + n - 1),
+                    (Loc::Node, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + 1 + s),
+                    (Loc::Node, _, BoundaryKind::Symmetry) => (g + n + 1 + s, g + n - 1 - s),
+                    (Loc::Node, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
+                    (Loc::Node, _, BoundaryKind::Outflow) => (g + n + 1 + s, g + n),
+                };
+                pairs[side * g + s] = (dst, src, flip);
+            }
+            if flip && loc[ax] == Loc::Node {
+                zero[side] = Some(if side == 0 { g } else { g + n });
             }
         }
+        let out = Out::new(a);
+        for_planes(0..dims[o2], |b| {
+            for a1 in 0..dims[o1] {
+                let base = a1 * stride[o1] + b * stride[o2];
+                for &(dst, src, flip) in &pairs {
+                    let v = out.get(base + src * stride[ax]);
+                    out.set(base + dst * stride[ax], if flip { -v } else { v });
+                }
+                for z in zero.iter().flatten() {
+                    out.set(base + z * stride[ax], 0.0);
+                }
+            }
+        });
     }
 }
 

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Installs the system packages cel3d needs on Debian 12 (as root), if any is missing.
+# The Rust toolchain (cargo >= 1.89, edition 2024) must already be on PATH.
+set -euo pipefail
+pkgs=(gfortran cmake pkg-config libhdf5-dev hdf5-tools valgrind)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+if ! command -v cargo >/dev/null 2>&1; then
+  [ -x "$HOME/.cargo/bin/cargo" ] && export PATH="$HOME/.cargo/bin:$PATH"
+fi
+command -v cargo >/dev/null 2>&1 || { echo "setup: cargo (Rust >= 1.89) not found on PATH" >&2; exit 1; }
