@@ -14,6 +14,13 @@ use cel3d::verify::{Primitive, cell_average_density, half_height_position};
 
 /// Sod along `axis` with `n` cells; returns (density profile, mass error, energy error).
 fn sod(axis: usize, n: usize, threads: usize) -> (Vec<f64>, f64, f64) {
+    let t = std::time::Instant::now();
+    let r = sod_run(axis, n, threads);
+    println!("  (Sod axis {axis}, {n} cells: {:.3} s wall)", t.elapsed().as_secs_f64());
+    r
+}
+
+fn sod_run(axis: usize, n: usize, threads: usize) -> (Vec<f64>, f64, f64) {
     let mut s = Simulation::new();
     s.threads = threads;
     let h = 1.0 / n as f64;
@@ -29,7 +36,8 @@ fn sod(axis: usize, n: usize, threads: usize) -> (Vec<f64>, f64, f64) {
         .unwrap();
     s.initialize().unwrap();
     let t0 = s.running("t").unwrap().totals();
-    s.advance_to(0.2, |_, _| true).unwrap();
+    let steps = s.advance_to(0.2, |_, _| true).unwrap();
+    println!("  (Sod axis {axis}, {n} cells: {steps} steps)");
     let t1 = s.running("t").unwrap().totals();
     (field(&s, "density"), rel(t1.mass, t0.mass), rel(t1.total_energy(), t0.total_energy()))
 }
@@ -78,6 +86,7 @@ fn sod_scene_file_matches_api_run() {
 fn sedov_run(n: usize, threads: usize) -> (Simulation, Vec<f64>) {
     let (mut sim, spec) = scene_sim("scenes/verification/sedov.toml", threads, |s| s.replace("cells = 64", &format!("cells = {n}")));
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    println!("  (Sedov {n}^3: {} cycles, {:.1} s stepping, {threads} threads)", sim.running("t").unwrap().cycle, sim.wall_seconds);
     let rho = field(&sim, "density");
     (sim, rho)
 }
@@ -158,6 +167,7 @@ fn noh_64_stability_shock_radius_and_plateau() {
     let (mut sim, spec) = scene_sim("scenes/verification/noh.toml", 2, |s| s);
     // The health check after every step rejects NaN, negative density and negative energy.
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    println!("  (Noh 64^3: {:.1} s stepping, 2 threads)", sim.wall_seconds);
     let (r, mean, rho_min, e_min) = noh_measure(&sim, 64);
     println!("Noh 64^3: {} cycles, shock radius {r:.4}, mean density (0.1 < r < 0.18) {mean:.2}, min density {rho_min:.3}, min sie {e_min:.3e}",
         sim.running("t").unwrap().cycle);
