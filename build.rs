@@ -19,8 +19,7 @@ fn main() {
     let update = env::var_os("CEL3D_UPDATE_HEADER").is_some_and(|v| v == "1");
     // Only the FFI layer goes into the header (cbindgen follows its `mod` declarations).
     let builder = cbindgen::Builder::new().with_config(config).with_src(crate_dir.join("src/ffi/mod.rs"));
-    match builder.generate()
-    {
+    match builder.generate() {
         Ok(b) => {
             b.write_to_file(out_dir.join("cel3d.h"));
             if update {

@@ -44,7 +44,8 @@ fn main() {
             rate / base,
             runs.iter().map(|r| format!("{:.3e}", r.0)).collect::<Vec<_>>()
         );
-        let shares: Vec<String> = KERNELS.iter().zip(timers).map(|(k, t)| format!("{k} {:.1}%", 100.0 * t / total)).collect();
+        let shares: Vec<String> =
+            KERNELS.iter().zip(timers).map(|(k, t)| format!("{k} {:.1}%", 100.0 * t / total)).collect();
         println!("  kernel share: {}", shares.join(", "));
     }
 }

@@ -147,7 +147,14 @@ impl Solver {
         timed!(self, 0, self.update_eos());
         timed!(self, 1, {
             let f = &mut self.fields;
-            viscosity::update(&self.grid, self.controls.viscosity, &f.density, &f.sound_speed, &f.velocity0, &mut f.viscosity);
+            viscosity::update(
+                &self.grid,
+                self.controls.viscosity,
+                &f.density,
+                &f.sound_speed,
+                &f.velocity0,
+                &mut f.viscosity,
+            );
             for a in f.viscosity.iter_mut() {
                 halo::fill(&self.grid, a, CELL, None, &self.bc);
             }
@@ -164,7 +171,10 @@ impl Solver {
     /// Advances one cycle with step `dt` (from [`Solver::prepare`], possibly reduced).
     pub fn advance(&mut self, dt: f64) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(CelError::new(Status::ErrUnstable, format!("cycle {}: time step {dt} is not positive and finite", self.cycle)));
+            return Err(CelError::new(
+                Status::ErrUnstable,
+                format!("cycle {}: time step {dt} is not positive and finite", self.cycle),
+            ));
         }
         if self.has_mass() {
             self.lagrange(dt);
@@ -207,7 +217,16 @@ impl Solver {
                 let (g, bc) = (&self.grid, &self.bc);
                 let f = &mut self.fields;
                 advec_cell::volumes(g, dir, remaining, &f.volume_flux, &mut f.pre_volume, &mut f.post_volume);
-                advec_cell::fluxes(g, dir, &self.groups, &f.mats, &f.volume_flux[dir], &f.pre_volume, &mut f.mat_flux, &mut f.mass_flux);
+                advec_cell::fluxes(
+                    g,
+                    dir,
+                    &self.groups,
+                    &f.mats,
+                    &f.volume_flux[dir],
+                    &f.pre_volume,
+                    &mut f.mat_flux,
+                    &mut f.mass_flux,
+                );
                 advec_cell::update(g, dir, &mut f.mats, &f.mat_flux, &f.pre_volume, &f.post_volume, &mut f.cell_mass);
                 halo::fill(g, &mut f.cell_mass, CELL, None, bc);
                 halo::fill(g, &mut f.mass_flux, face(dir), Some(dir), bc);
@@ -216,7 +235,15 @@ impl Solver {
             timed!(self, 7, {
                 let (g, bc) = (&self.grid, &self.bc);
                 let f = &mut self.fields;
-                advec_mom::node_mass(g, dir, &f.mass_flux, &f.cell_mass, &mut f.node_flux, &mut f.node_mass_pre, &mut f.node_mass_post);
+                advec_mom::node_mass(
+                    g,
+                    dir,
+                    &f.mass_flux,
+                    &f.cell_mass,
+                    &mut f.node_flux,
+                    &mut f.node_mass_pre,
+                    &mut f.node_mass_post,
+                );
                 advec_mom::update(
                     g,
                     dir,
@@ -230,7 +257,13 @@ impl Solver {
                     bc,
                 );
                 if self.controls.kinetic_energy_fix {
-                    self.energy_unbalanced += advec_mom::kinetic_energy_fix(g, &mut f.mats, &f.cell_mass, &f.node_mass_post, &f.kinetic_defect);
+                    self.energy_unbalanced += advec_mom::kinetic_energy_fix(
+                        g,
+                        &mut f.mats,
+                        &f.cell_mass,
+                        &f.node_mass_post,
+                        &f.kinetic_defect,
+                    );
                 }
             });
             remaining[dir] = false;
@@ -264,7 +297,11 @@ impl Solver {
         if self.dt_first > 0.0 && dt < self.controls.dt_min_fraction * self.dt_first {
             return Err(CelError::new(
                 Status::ErrUnstable,
-                format!("unstable at cycle {}: time step collapsed to {dt:e} s (first step {:e} s)", self.cycle + 1, self.dt_first),
+                format!(
+                    "unstable at cycle {}: time step collapsed to {dt:e} s (first step {:e} s)",
+                    self.cycle + 1,
+                    self.dt_first
+                ),
             ));
         }
         let bad = crate::par::plane_min(g.irange(2), |k| {
@@ -316,8 +353,16 @@ impl Solver {
             return Err(fail(c, "(all)", "volume_fraction_sum", sum));
         }
         // Velocities: a NaN anywhere poisons everything downstream.
+        let interior_node = |n: usize| {
+            let s = g.nstride();
+            let (k, r) = (n / s[2], n % s[2]);
+            let (j, i) = (r / s[1], r % s[1]);
+            g.nrange(0).contains(&i) && g.nrange(1).contains(&j) && g.nrange(2).contains(&k)
+        };
         for d in 0..3 {
-            if let Some(n) = self.fields.velocity1[d].iter().position(|v| !v.is_finite()) {
+            if let Some(n) =
+                self.fields.velocity1[d].iter().enumerate().position(|(n, v)| !v.is_finite() && interior_node(n))
+            {
                 let s = g.nstride();
                 let (k, r) = (n / s[2], n % s[2]);
                 let (j, i) = (r / s[1], r % s[1]);

@@ -91,11 +91,7 @@ pub fn check_finite(name: &str, v: f64) -> Result<f64> {
 
 /// Checks that a parameter is finite and > 0.
 pub fn check_positive(name: &str, v: f64) -> Result<f64> {
-    if v.is_finite() && v > 0.0 {
-        Ok(v)
-    } else {
-        Err(CelError::arg(name, format!("must be finite and > 0, got {v}")))
-    }
+    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(CelError::arg(name, format!("must be finite and > 0, got {v}"))) }
 }
 
 /// Checks that a parameter is finite and >= 0.

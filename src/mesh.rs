@@ -69,7 +69,11 @@ impl Axis {
             if (s.start - *nodes.last().unwrap()).abs() > 1e-12 * (1.0 + s.start.abs()) {
                 return Err(CelError::arg(
                     "segments",
-                    format!("segment {s_idx} starts at {} but the previous one ends at {}", s.start, nodes.last().unwrap()),
+                    format!(
+                        "segment {s_idx} starts at {} but the previous one ends at {}",
+                        s.start,
+                        nodes.last().unwrap()
+                    ),
                 ));
             }
             let len = s.end - s.start;

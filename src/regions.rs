@@ -53,7 +53,10 @@ impl Shape {
                 check_point("hi", *hi)?;
                 for d in 0..3 {
                     if hi[d] <= lo[d] {
-                        return Err(CelError::arg("hi", format!("box needs lo < hi on every axis (axis {d}: {} >= {})", lo[d], hi[d])));
+                        return Err(CelError::arg(
+                            "hi",
+                            format!("box needs lo < hi on every axis (axis {d}: {} >= {})", lo[d], hi[d]),
+                        ));
                     }
                 }
                 Ok(())
@@ -133,7 +136,13 @@ impl Shape {
             }
             _ => {
                 // Corners first: a cell wholly inside or outside needs no sampling.
-                let corners = (0..8).map(|c| [if c & 1 == 0 { lo[0] } else { hi[0] }, if c & 2 == 0 { lo[1] } else { hi[1] }, if c & 4 == 0 { lo[2] } else { hi[2] }]);
+                let corners = (0..8).map(|c| {
+                    [
+                        if c & 1 == 0 { lo[0] } else { hi[0] },
+                        if c & 2 == 0 { lo[1] } else { hi[1] },
+                        if c & 4 == 0 { lo[2] } else { hi[2] },
+                    ]
+                });
                 let inside = corners.filter(|p| self.contains(*p)).count();
                 if inside == 8 && self.convex_cell_test() {
                     return 1.0;
@@ -147,7 +156,11 @@ impl Shape {
                     for b in 0..n {
                         for c in 0..n {
                             let t = |s: usize| (s as f64 + 0.5) / n as f64;
-                            let p = [lo[0] + t(a) * (hi[0] - lo[0]), lo[1] + t(b) * (hi[1] - lo[1]), lo[2] + t(c) * (hi[2] - lo[2])];
+                            let p = [
+                                lo[0] + t(a) * (hi[0] - lo[0]),
+                                lo[1] + t(b) * (hi[1] - lo[1]),
+                                lo[2] + t(c) * (hi[2] - lo[2]),
+                            ];
                             if self.contains(p) {
                                 hit += 1;
                             }

@@ -160,7 +160,9 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
         let axis = match (a.lo, a.hi, a.cells, &a.segments, &a.nodes) {
             (Some(lo), Some(hi), Some(n), None, None) => Axis::uniform(lo, hi, n),
             (None, None, None, Some(s), None) => Axis::graded(
-                &s.iter().map(|v| GradedSegment { start: v[0], end: v[1], size_start: v[2], size_end: v[3] }).collect::<Vec<_>>(),
+                &s.iter()
+                    .map(|v| GradedSegment { start: v[0], end: v[1], size_start: v[2], size_end: v[3] })
+                    .collect::<Vec<_>>(),
             ),
             (None, None, None, None, Some(n)) => {
                 if n.len() < 2 || n.windows(2).any(|w| !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite()) {
@@ -189,7 +191,10 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
     for (i, m) in f.materials.iter().enumerate() {
         let what = format!("materials[{i}] ('{}')", m.name);
         let mut mat = match m.model.as_str() {
-            "ideal_gas" => Material::ideal_gas(&m.name, m.gamma.ok_or_else(|| scene_err(path, format!("{what}: ideal_gas needs gamma")))?),
+            "ideal_gas" => Material::ideal_gas(
+                &m.name,
+                m.gamma.ok_or_else(|| scene_err(path, format!("{what}: ideal_gas needs gamma")))?,
+            ),
             "void" => Material::void(&m.name),
             other => return Err(scene_err(path, format!("{what}: unknown model '{other}' (ideal_gas, void)"))),
         }
@@ -201,14 +206,24 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
     }
     for (i, r) in f.regions.iter().enumerate() {
         let what = format!("regions[{i}]");
-        let need3 = |v: Option<[f64; 3]>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)));
-        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)));
+        let need3 = |v: Option<[f64; 3]>, key: &str| {
+            v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)))
+        };
+        let need = |v: Option<f64>, key: &str| {
+            v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)))
+        };
         let shape = match r.shape.as_str() {
             "all" => Shape::All,
             "box" => Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? },
             "sphere" => Shape::Sphere { centre: need3(r.centre, "centre")?, radius: need(r.radius, "radius")? },
-            "cylinder" => Shape::Cylinder { base: need3(r.base, "base")?, axis: need3(r.axis, "axis")?, radius: need(r.radius, "radius")? },
-            other => return Err(scene_err(path, format!("{what}: unknown shape '{other}' (all, box, sphere, cylinder)"))),
+            "cylinder" => Shape::Cylinder {
+                base: need3(r.base, "base")?,
+                axis: need3(r.axis, "axis")?,
+                radius: need(r.radius, "radius")?,
+            },
+            other => {
+                return Err(scene_err(path, format!("{what}: unknown shape '{other}' (all, box, sphere, cylinder)")));
+            }
         };
         let material = sim.material_id(&r.material).map_err(ctx(what.clone()))?;
         let thermo = match (r.sie, r.pressure) {
@@ -218,16 +233,19 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
             _ => return Err(scene_err(path, format!("{what}: give sie or pressure, not both"))),
         };
         let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
-        sim.add_region(Region { material, shape, density, thermo, velocity: r.velocity.unwrap_or([0.0; 3]) }).map_err(ctx(what))?;
+        sim.add_region(Region { material, shape, density, thermo, velocity: r.velocity.unwrap_or([0.0; 3]) })
+            .map_err(ctx(what))?;
     }
     for (i, d) in f.deposits.iter().enumerate() {
-        sim.add_deposit(Deposit { centre: d.centre, radius: d.radius, energy: d.energy }).map_err(ctx(format!("deposits[{i}]")))?;
+        sim.add_deposit(Deposit { centre: d.centre, radius: d.radius, energy: d.energy })
+            .map_err(ctx(format!("deposits[{i}]")))?;
     }
     for (i, v) in f.velocity.iter().enumerate() {
         if v.kind != "radial" {
             return Err(scene_err(path, format!("velocity[{i}]: unknown kind '{}' (radial)", v.kind)));
         }
-        sim.add_velocity(VelocityInit::Radial { centre: v.centre, speed: v.speed }).map_err(ctx(format!("velocity[{i}]")))?;
+        sim.add_velocity(VelocityInit::Radial { centre: v.centre, speed: v.speed })
+            .map_err(ctx(format!("velocity[{i}]")))?;
     }
     for (k, v) in &f.controls {
         sim.set_control(k, *v).map_err(ctx(format!("controls.{k}")))?;
@@ -247,7 +265,9 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
         return Err(scene_err(path, "output.every_cycles must be >= 1"));
     }
     let spec = RunSpec {
-        title: f.title.unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
+        title: f
+            .title
+            .unwrap_or_else(|| path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()),
         end_time: f.run.end_time,
         max_cycles: f.run.max_cycles,
         output_dir: PathBuf::from(f.output.dir.unwrap_or_else(|| "output".into())),
@@ -291,7 +311,11 @@ end_time = 0.1
         let bad = MIN.replace("gamma = 1.4", "gama = 1.4");
         let e = parse(&bad, Path::new("bad.toml")).err().unwrap();
         assert_eq!(e.status, Status::ErrScene);
-        assert!(e.message.contains("bad.toml") && e.message.contains("gama") && e.message.contains("line"), "{}", e.message);
+        assert!(
+            e.message.contains("bad.toml") && e.message.contains("gama") && e.message.contains("line"),
+            "{}",
+            e.message
+        );
     }
 
     #[test]

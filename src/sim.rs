@@ -5,11 +5,11 @@
 use crate::driver::{Controls, Solver};
 use crate::error::{CelError, Result, Status, check_finite, check_non_negative, check_positive};
 use crate::fields::{Fields, bytes_per_cell};
-use crate::kernels::halo::{self, BoundaryKind, Boundaries, NODE};
+use crate::io::{HistoryRow, OutputRecord};
+use crate::kernels::halo::{self, Boundaries, BoundaryKind, NODE};
 use crate::kernels::summary::Totals;
 use crate::materials::{MAX_MATERIALS, Material, Model, sie_from_pressure};
 use crate::mesh::{Axis, GHOST, Grid};
-use crate::io::{HistoryRow, OutputRecord};
 use crate::regions::Shape;
 
 /// Lifecycle state.
@@ -147,7 +147,10 @@ impl Simulation {
 
     fn need(&self, phase: Phase, call: &str) -> Result<()> {
         if self.phase == Phase::Poisoned {
-            return Err(CelError::new(Status::ErrPoisoned, format!("{call}: handle is poisoned ({}); destroy it", self.poison_reason)));
+            return Err(CelError::new(
+                Status::ErrPoisoned,
+                format!("{call}: handle is poisoned ({}); destroy it", self.poison_reason),
+            ));
         }
         if self.phase != phase {
             let msg = match phase {
@@ -216,7 +219,12 @@ impl Simulation {
     pub fn add_region(&mut self, r: Region) -> Result<()> {
         self.need(Phase::Describing, "cel_region_fill")?;
         let m = self.materials.get(r.material).ok_or_else(|| CelError::unknown("material id", r.material))?;
-        let n = self.axes.iter().map(|a| a.as_ref().map(|a| a.cells())).collect::<Option<Vec<_>>>().map(|v| v.iter().product());
+        let n = self
+            .axes
+            .iter()
+            .map(|a| a.as_ref().map(|a| a.cells()))
+            .collect::<Option<Vec<_>>>()
+            .map(|v| v.iter().product());
         if matches!(r.shape, Shape::Fractions(_)) && n.is_none() {
             return Err(CelError::state("cel_region_fill_fractions: set all three grid axes first"));
         }
@@ -269,7 +277,10 @@ impl Simulation {
             return Err(CelError::arg("dt_growth", format!("must be finite and >= 1, got {}", c.dt_growth)));
         }
         if !(c.dt_initial_fraction > 0.0 && c.dt_initial_fraction <= 1.0) {
-            return Err(CelError::arg("dt_initial_fraction", format!("must be in (0, 1], got {}", c.dt_initial_fraction)));
+            return Err(CelError::arg(
+                "dt_initial_fraction",
+                format!("must be in (0, 1], got {}", c.dt_initial_fraction),
+            ));
         }
         if !(c.dt_min_fraction >= 0.0 && c.dt_min_fraction < 1.0) {
             return Err(CelError::arg("dt_min_fraction", format!("must be in [0, 1), got {}", c.dt_min_fraction)));
@@ -286,7 +297,8 @@ impl Simulation {
     /// Sets one named control (see `cel_sim_set_control`).
     pub fn set_control(&mut self, name: &str, value: f64) -> Result<()> {
         self.need(Phase::Describing, "cel_sim_set_control")?;
-        check_finite("value", value).or_else(|e| if name == "dt_max" && value == f64::INFINITY { Ok(value) } else { Err(e) })?;
+        check_finite("value", value)
+            .or_else(|e| if name == "dt_max" && value == f64::INFINITY { Ok(value) } else { Err(e) })?;
         let mut c = self.controls.clone();
         match name {
             "cfl" => c.cfl = value,
@@ -304,7 +316,10 @@ impl Simulation {
             }
             "fill_samples" => {
                 if !(1.0..=64.0).contains(&value) || value.fract() != 0.0 {
-                    return Err(CelError::arg("value", format!("fill_samples must be an integer in 1..64, got {value}")));
+                    return Err(CelError::arg(
+                        "value",
+                        format!("fill_samples must be an integer in 1..64, got {value}"),
+                    ));
                 }
                 self.fill_samples = value as usize;
                 return Ok(());
@@ -319,7 +334,9 @@ impl Simulation {
             _ => {
                 return Err(CelError::unknown(
                     "control",
-                    format!("{name}' (known: cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every"),
+                    format!(
+                        "{name}' (known: cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every"
+                    ),
                 ));
             }
         }
@@ -333,7 +350,11 @@ impl Simulation {
             .axes
             .iter()
             .enumerate()
-            .map(|(d, a)| a.as_ref().ok_or_else(|| CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))))
+            .map(|(d, a)| {
+                a.as_ref().ok_or_else(|| {
+                    CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))
+                })
+            })
             .collect::<Result<_>>()?;
         if self.materials.is_empty() {
             return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
@@ -344,7 +365,8 @@ impl Simulation {
         let grid = Grid::new([axes[0], axes[1], axes[2]]);
         let padded = grid.cell_len() as u128;
         let need = padded * bytes_per_cell(&self.materials) as u128;
-        let limit = if self.memory_limit > 0 { self.memory_limit as u128 } else { available_memory().unwrap_or(u128::MAX) };
+        let limit =
+            if self.memory_limit > 0 { self.memory_limit as u128 } else { available_memory().unwrap_or(u128::MAX) };
         if need > limit {
             return Err(CelError::new(
                 Status::ErrMemory,
@@ -371,11 +393,8 @@ impl Simulation {
             .map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b)))
             .fold(0.0f64, f64::max)
             .max(1e-30);
-        let sie_scale = fields
-            .mats
-            .iter()
-            .map(|mf| mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max))
-            .collect();
+        let sie_scale =
+            fields.mats.iter().map(|mf| mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max)).collect();
         let mut solver = Solver {
             grid,
             fields,
@@ -463,7 +482,10 @@ impl Simulation {
                                 for dj in 0..2 {
                                     for di in 0..2 {
                                         let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
-                                        if grid.irange(0).contains(&ci) && grid.irange(1).contains(&cj) && grid.irange(2).contains(&ck) {
+                                        if grid.irange(0).contains(&ci)
+                                            && grid.irange(1).contains(&cj)
+                                            && grid.irange(2).contains(&ck)
+                                        {
                                             s += r.shape.fraction(grid, ci, cj, ck, 1);
                                             cnt += 1.0;
                                         }
@@ -511,7 +533,8 @@ impl Simulation {
             for k in grid.nrange(2) {
                 for j in grid.nrange(1) {
                     for i in grid.nrange(0) {
-                        let p = [grid.nodes[0][i] - centre[0], grid.nodes[1][j] - centre[1], grid.nodes[2][k] - centre[2]];
+                        let p =
+                            [grid.nodes[0][i] - centre[0], grid.nodes[1][j] - centre[1], grid.nodes[2][k] - centre[2]];
                         let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
                         let n = grid.n(i, j, k);
                         for d in 0..3 {
@@ -635,7 +658,10 @@ impl Simulation {
             steps += 1;
             let s = self.solver.as_ref().unwrap();
             if !progress(s.time, s.cycle) {
-                return Err(CelError::new(Status::ErrCancelled, format!("stopped by the progress callback at cycle {}", s.cycle)));
+                return Err(CelError::new(
+                    Status::ErrCancelled,
+                    format!("stopped by the progress callback at cycle {}", s.cycle),
+                ));
             }
         }
         Ok(steps)
@@ -653,7 +679,10 @@ impl Simulation {
     /// Names of the cell fields available for this simulation.
     pub fn field_names(&self) -> Vec<String> {
         let mut v: Vec<String> =
-            ["density", "pressure", "sie", "sound_speed", "velocity_x", "velocity_y", "velocity_z", "viscosity"].iter().map(|s| s.to_string()).collect();
+            ["density", "pressure", "sie", "sound_speed", "velocity_x", "velocity_y", "velocity_z", "viscosity"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect();
         if self.materials.len() > 1 {
             for m in &self.materials {
                 v.push(format!("volume_fraction/{}", m.name));
@@ -672,7 +701,10 @@ impl Simulation {
         let g = &s.grid;
         let n = g.interior_cells();
         if out.len() != n {
-            return Err(CelError::new(Status::ErrSize, format!("argument 'len': field '{name}' has {n} values, buffer holds {}", out.len())));
+            return Err(CelError::new(
+                Status::ErrSize,
+                format!("argument 'len': field '{name}' has {n} values, buffer holds {}", out.len()),
+            ));
         }
         let f = &s.fields;
         let mat_of = |prefix: &str| -> Result<Option<usize>> {
@@ -730,7 +762,10 @@ impl Simulation {
                     }
                     Src::MatCell(&mf.sie, m)
                 } else {
-                    return Err(CelError::unknown("field", format!("{name}' (known: {}", self.field_names().join(", ") + ")")));
+                    return Err(CelError::unknown(
+                        "field",
+                        format!("{name}' (known: {}", self.field_names().join(", ") + ")"),
+                    ));
                 }
             }
         };
@@ -781,7 +816,10 @@ impl Simulation {
             let mut v = vec![0.0; n];
             self.read_field(name, &mut v)?;
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(CelError::new(Status::ErrUnstable, format!("cel_output_write: field '{name}' has a non-finite value at cell {i}; not written")));
+                return Err(CelError::new(
+                    Status::ErrUnstable,
+                    format!("cel_output_write: field '{name}' has a non-finite value at cell {i}; not written"),
+                ));
             }
             data.push(v);
         }
@@ -790,7 +828,14 @@ impl Simulation {
         let fields: Vec<crate::io::hdf5_fields::NamedField> =
             names.iter().zip(&data).map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
         let file = crate::io::field_file_name(solver.cycle);
-        crate::io::hdf5_fields::write(&dir.join(&file), solver.time, solver.cycle, [nodes[0], nodes[1], nodes[2]], g.cells, &fields)?;
+        crate::io::hdf5_fields::write(
+            &dir.join(&file),
+            solver.time,
+            solver.cycle,
+            [nodes[0], nodes[1], nodes[2]],
+            g.cells,
+            &fields,
+        )?;
         let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
         self.outputs.retain(|r| r.file != file);
         self.outputs.push(OutputRecord { time, cycle, file });

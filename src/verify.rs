@@ -96,8 +96,10 @@ pub fn sample(l: Primitive, r: Primitive, gamma: f64, s: f64) -> Primitive {
 /// Cell average of the exact density over `[a, b]` at time `t` (Gauss-Legendre, 8 points on
 /// 16 sub-intervals: the discontinuities make a point value a poor reference for the cell).
 pub fn cell_average_density(l: Primitive, r: Primitive, gamma: f64, x0: f64, t: f64, a: f64, b: f64) -> f64 {
-    const X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-    const W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+    const X: [f64; 4] =
+        [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
+    const W: [f64; 4] =
+        [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
     let sub = 16;
     let h = (b - a) / sub as f64;
     let mut s = 0.0;

@@ -11,7 +11,12 @@ fn header_functions(h: &str) -> Vec<String> {
     let mut v = Vec::new();
     for line in h.lines() {
         let l = line.trim_start();
-        if l.starts_with("//") || l.starts_with('#') || l.starts_with("typedef") || l.starts_with('*') || l.starts_with("/*") {
+        if l.starts_with("//")
+            || l.starts_with('#')
+            || l.starts_with("typedef")
+            || l.starts_with('*')
+            || l.starts_with("/*")
+        {
             continue;
         }
         if let Some(p) = l.find('(') {

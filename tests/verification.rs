@@ -29,11 +29,24 @@ fn sod_run(axis: usize, n: usize, threads: usize) -> (Vec<f64>, f64, f64) {
         s.set_axis(d, a.unwrap()).unwrap();
     }
     let m = s.add_material(Material::ideal_gas("gas", 1.4).unwrap()).unwrap();
-    s.add_region(Region { material: m, shape: Shape::All, density: 0.125, thermo: Thermo::Pressure(0.1), velocity: [0.0; 3] }).unwrap();
+    s.add_region(Region {
+        material: m,
+        shape: Shape::All,
+        density: 0.125,
+        thermo: Thermo::Pressure(0.1),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
     let mut hi = [h; 3];
     hi[axis] = 0.5;
-    s.add_region(Region { material: m, shape: Shape::Box { lo: [0.0; 3], hi }, density: 1.0, thermo: Thermo::Pressure(1.0), velocity: [0.0; 3] })
-        .unwrap();
+    s.add_region(Region {
+        material: m,
+        shape: Shape::Box { lo: [0.0; 3], hi },
+        density: 1.0,
+        thermo: Thermo::Pressure(1.0),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
     s.initialize().unwrap();
     let t0 = s.running("t").unwrap().totals();
     let steps = s.advance_to(0.2, |_, _| true).unwrap();
@@ -47,7 +60,10 @@ fn sod_l1(rho: &[f64]) -> f64 {
     let h = 1.0 / n as f64;
     let l = Primitive { rho: 1.0, u: 0.0, p: 1.0 };
     let r = Primitive { rho: 0.125, u: 0.0, p: 0.1 };
-    (0..n).map(|i| (rho[i] - cell_average_density(l, r, 1.4, 0.5, 0.2, i as f64 * h, (i + 1) as f64 * h)).abs()).sum::<f64>() / n as f64
+    (0..n)
+        .map(|i| (rho[i] - cell_average_density(l, r, 1.4, 0.5, 0.2, i as f64 * h, (i + 1) as f64 * h)).abs())
+        .sum::<f64>()
+        / n as f64
 }
 
 #[test]
@@ -84,9 +100,14 @@ fn sod_scene_file_matches_api_run() {
 }
 
 fn sedov_run(n: usize, threads: usize) -> (Simulation, Vec<f64>) {
-    let (mut sim, spec) = scene_sim("scenes/verification/sedov.toml", threads, |s| s.replace("cells = 64", &format!("cells = {n}")));
+    let (mut sim, spec) =
+        scene_sim("scenes/verification/sedov.toml", threads, |s| s.replace("cells = 64", &format!("cells = {n}")));
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
-    println!("  (Sedov {n}^3: {} cycles, {:.1} s stepping, {threads} threads)", sim.running("t").unwrap().cycle, sim.wall_seconds);
+    println!(
+        "  (Sedov {n}^3: {} cycles, {:.1} s stepping, {threads} threads)",
+        sim.running("t").unwrap().cycle,
+        sim.wall_seconds
+    );
     let rho = field(&sim, "density");
     (sim, rho)
 }
@@ -111,7 +132,10 @@ fn sedov_64_diagonal_radius_peak_and_conservation() {
     let t = s.totals();
     let (ra, rd, peak) = sedov_measure(&rho, 64, 1.2);
     let (dm, de) = (rel(t.mass, s.initial.mass), rel(t.total_energy(), s.initial.total_energy()));
-    println!("Sedov 64^3: {} cycles, r_axis = {ra:.4}, r_diag = {rd:.4}, peak = {peak:.3}, mass error {dm:.2e}, energy error {de:.2e}", s.cycle);
+    println!(
+        "Sedov 64^3: {} cycles, r_axis = {ra:.4}, r_diag = {rd:.4}, peak = {peak:.3}, mass error {dm:.2e}, energy error {de:.2e}",
+        s.cycle
+    );
     assert!((rd - 1.0).abs() <= 0.03, "diagonal shock radius {rd}");
     assert!(peak >= 3.5, "peak density {peak}");
     assert!(dm.abs() <= 1e-12, "mass error {dm}");
@@ -146,7 +170,9 @@ fn noh_measure(sim: &Simulation, n: usize) -> (f64, f64, f64, f64) {
         for j in 0..n {
             for i in 0..n {
                 let c = i + n * (j + n * k);
-                let r = (((i as f64 + 0.5) * h).powi(2) + ((j as f64 + 0.5) * h).powi(2) + ((k as f64 + 0.5) * h).powi(2)).sqrt();
+                let r =
+                    (((i as f64 + 0.5) * h).powi(2) + ((j as f64 + 0.5) * h).powi(2) + ((k as f64 + 0.5) * h).powi(2))
+                        .sqrt();
                 // half height between the pre-shock (16 at r = 0.2) and post-shock (64) densities
                 if rho[c] > 40.0 {
                     shocked += h * h * h;
@@ -159,7 +185,12 @@ fn noh_measure(sim: &Simulation, n: usize) -> (f64, f64, f64, f64) {
         }
     }
     let radius = (6.0 * shocked / std::f64::consts::PI).cbrt(); // octant volume pi r^3 / 6
-    (radius, sum / cnt, rho.iter().cloned().fold(f64::INFINITY, f64::min), sie.iter().cloned().fold(f64::INFINITY, f64::min))
+    (
+        radius,
+        sum / cnt,
+        rho.iter().cloned().fold(f64::INFINITY, f64::min),
+        sie.iter().cloned().fold(f64::INFINITY, f64::min),
+    )
 }
 
 #[test]
@@ -169,8 +200,10 @@ fn noh_64_stability_shock_radius_and_plateau() {
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
     println!("  (Noh 64^3: {:.1} s stepping, 2 threads)", sim.wall_seconds);
     let (r, mean, rho_min, e_min) = noh_measure(&sim, 64);
-    println!("Noh 64^3: {} cycles, shock radius {r:.4}, mean density (0.1 < r < 0.18) {mean:.2}, min density {rho_min:.3}, min sie {e_min:.3e}",
-        sim.running("t").unwrap().cycle);
+    println!(
+        "Noh 64^3: {} cycles, shock radius {r:.4}, mean density (0.1 < r < 0.18) {mean:.2}, min density {rho_min:.3}, min sie {e_min:.3e}",
+        sim.running("t").unwrap().cycle
+    );
     assert!(rho_min > 0.0 && e_min >= 0.0);
     assert!((r - 0.2).abs() <= 0.05 * 0.2, "shock radius {r}");
     assert!((mean - 64.0).abs() <= 0.2 * 64.0, "plateau density {mean}");

@@ -74,7 +74,8 @@ fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool)
     let bar = if !quiet && std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% t={msg} eta {eta}").unwrap_or(indicatif::ProgressStyle::default_bar()),
+            indicatif::ProgressStyle::with_template("{bar:40} {percent:>3}% t={msg} eta {eta}")
+                .unwrap_or(indicatif::ProgressStyle::default_bar()),
         );
         Some(b)
     } else {
@@ -101,7 +102,11 @@ fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool)
         } else if !quiet && last_line.elapsed().as_secs_f64() > 2.0 {
             let frac = t / spec.end_time;
             let el = wall.elapsed().as_secs_f64();
-            eprintln!("cycle {cycle:>7}  t = {t:.5e} s  dt = {dt:.3e} s  {:5.1}%  eta {:.0} s", 100.0 * frac, el / frac.max(1e-12) - el);
+            eprintln!(
+                "cycle {cycle:>7}  t = {t:.5e} s  dt = {dt:.3e} s  {:5.1}%  eta {:.0} s",
+                100.0 * frac,
+                el / frac.max(1e-12) - el
+            );
             last_line = Instant::now();
         }
         let due_time = t >= next_out * (1.0 - 1e-12);

@@ -12,11 +12,19 @@ use crate::regions::Shape;
 use crate::sim::{Deposit, Region, Simulation, Thermo, VelocityInit};
 
 fn axis_arg(axis: i32) -> Result<usize> {
-    if (0..3).contains(&axis) { Ok(axis as usize) } else { Err(CelError::arg("axis", format!("must be 0 (x), 1 (y) or 2 (z), got {axis}"))) }
+    if (0..3).contains(&axis) {
+        Ok(axis as usize)
+    } else {
+        Err(CelError::arg("axis", format!("must be 0 (x), 1 (y) or 2 (z), got {axis}")))
+    }
 }
 
 fn cells_arg(cells: i64) -> Result<usize> {
-    if (1..=1 << 24).contains(&cells) { Ok(cells as usize) } else { Err(CelError::arg("cells", format!("must be in 1..2^24, got {cells}"))) }
+    if (1..=1 << 24).contains(&cells) {
+        Ok(cells as usize)
+    } else {
+        Err(CelError::arg("cells", format!("must be in 1..2^24, got {cells}")))
+    }
 }
 
 /// Sets axis `axis` (0 = x, 1 = y, 2 = z) to `cells` equal cells on `[lo, hi]` (m).
@@ -38,7 +46,10 @@ pub unsafe extern "C" fn cel_grid_set_nodes(sim: *mut cel_sim, axis: i32, nodes:
         cells_arg(count - 1)?;
         for (i, w) in x.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
-                return Err(CelError::arg("nodes", format!("must be finite and strictly increasing (entries {i}, {})", i + 1)));
+                return Err(CelError::arg(
+                    "nodes",
+                    format!("must be finite and strictly increasing (entries {i}, {})", i + 1),
+                ));
             }
         }
         s.set_axis(d, Axis { nodes: x.to_vec() })?;
@@ -70,7 +81,8 @@ pub unsafe extern "C" fn cel_boundary_set(sim: *mut cel_sim, axis: i32, side: i3
             return Err(CelError::arg("side", format!("must be 0 (low) or 1 (high), got {side}")));
         }
         let k = arg_str("kind", kind)?;
-        let kind = BoundaryKind::from_name(k).ok_or_else(|| CelError::unknown("boundary kind (symmetry, outflow)", k))?;
+        let kind =
+            BoundaryKind::from_name(k).ok_or_else(|| CelError::unknown("boundary kind (symmetry, outflow)", k))?;
         s.set_boundary(d, side as usize, kind)?;
         Ok(CEL_OK)
     })
@@ -87,7 +99,12 @@ fn add_material(s: &mut Simulation, m: Material, id: *mut i32) -> Result<i32> {
 /// Declares an ideal gas `p = (gamma - 1) rho e`; its id goes to `*id`. Names are 1-64
 /// characters of [A-Za-z0-9_-] and unique.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cel_material_add_ideal_gas(sim: *mut cel_sim, name: *const c_char, gamma: f64, id: *mut i32) -> i32 {
+pub unsafe extern "C" fn cel_material_add_ideal_gas(
+    sim: *mut cel_sim,
+    name: *const c_char,
+    gamma: f64,
+    id: *mut i32,
+) -> i32 {
     guard("cel_material_add_ideal_gas", sim, |s| {
         let n = arg_str("name", name)?;
         add_material(s, Material::ideal_gas(n, gamma)?, id)
@@ -117,7 +134,10 @@ pub unsafe extern "C" fn cel_material_set_priority(sim: *mut cel_sim, material: 
 
 fn material_arg(s: &Simulation, id: i32) -> Result<usize> {
     if id < 0 || id as usize >= s.materials.len() {
-        return Err(CelError::new(Status::ErrUnknown, format!("argument 'material': unknown material id {id} ({} declared)", s.materials.len())));
+        return Err(CelError::new(
+            Status::ErrUnknown,
+            format!("argument 'material': unknown material id {id} ({} declared)", s.materials.len()),
+        ));
     }
     Ok(id as usize)
 }
@@ -133,7 +153,13 @@ fn fill(s: &mut Simulation, material: i32, shape: Shape, density: f64, sie: f64,
 /// `sie` (J/kg); `velocity` (3 doubles, m/s) may be NULL for rest. Regions paint in call order:
 /// a later region replaces the covered fraction of every cell it touches.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cel_region_fill_all(sim: *mut cel_sim, material: i32, density: f64, sie: f64, velocity: *const f64) -> i32 {
+pub unsafe extern "C" fn cel_region_fill_all(
+    sim: *mut cel_sim,
+    material: i32,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
     guard("cel_region_fill_all", sim, |s| fill(s, material, Shape::All, density, sie, velocity))
 }
 
@@ -217,7 +243,12 @@ pub unsafe extern "C" fn cel_region_fill_fractions(
 /// cells whose centre lies within `radius` (m) of `centre`, shared by mass; with radius 0 (or
 /// no centre inside) the cell holding `centre` gets it all. Applied after the regions.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cel_region_deposit_energy(sim: *mut cel_sim, centre: *const f64, radius: f64, energy: f64) -> i32 {
+pub unsafe extern "C" fn cel_region_deposit_energy(
+    sim: *mut cel_sim,
+    centre: *const f64,
+    radius: f64,
+    energy: f64,
+) -> i32 {
     guard("cel_region_deposit_energy", sim, |s| {
         s.add_deposit(Deposit { centre: arg_array("centre", centre)?, radius, energy })?;
         Ok(CEL_OK)

@@ -37,7 +37,10 @@ pub unsafe extern "C" fn cel_field_read(sim: *const cel_sim, name: *const c_char
         out_ptr("buffer", buffer)?;
         let cells = s.running("cel_field_read")?.grid.interior_cells();
         if len != cells as i64 {
-            return Err(CelError::new(Status::ErrSize, format!("argument 'len': field '{n}' has {cells} values, got len = {len}")));
+            return Err(CelError::new(
+                Status::ErrSize,
+                format!("argument 'len': field '{n}' has {cells} values, got len = {len}"),
+            ));
         }
         // SAFETY: the caller promises len writable doubles.
         let out = unsafe { std::slice::from_raw_parts_mut(buffer, cells) };

@@ -129,9 +129,7 @@ pub(crate) fn arg_str<'a>(name: &str, p: *const c_char) -> Result<&'a str> {
         return Err(CelError::new(Status::ErrNull, format!("argument '{name}' is NULL")));
     }
     // SAFETY: non-NULL and NUL-terminated per the header contract.
-    unsafe { CStr::from_ptr(p) }
-        .to_str()
-        .map_err(|_| CelError::arg(name, "is not valid UTF-8"))
+    unsafe { CStr::from_ptr(p) }.to_str().map_err(|_| CelError::arg(name, "is not valid UTF-8"))
 }
 
 /// Reads a fixed-length array argument.

@@ -48,7 +48,10 @@ pub unsafe extern "C" fn cel_sim_create(config: *const cel_config, out_sim: *mut
                 return Err(CelError::arg("config.threads", format!("must be in 0..4096, got {}", c.threads)));
             }
             if c.memory_limit_bytes < 0 {
-                return Err(CelError::arg("config.memory_limit_bytes", format!("must be >= 0, got {}", c.memory_limit_bytes)));
+                return Err(CelError::arg(
+                    "config.memory_limit_bytes",
+                    format!("must be >= 0, got {}", c.memory_limit_bytes),
+                ));
             }
             sim.threads = c.threads as usize;
             sim.memory_limit = c.memory_limit_bytes as usize;
@@ -136,7 +139,12 @@ pub unsafe extern "C" fn cel_sim_step(sim: *mut cel_sim, dt_taken: *mut f64) -> 
 /// be NULL; `user` is passed through. Returns `CEL_WARN_END_TIME` if `t_end` is not later than
 /// the current time, `CEL_ERR_CANCELLED` if the callback asked to stop.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn cel_sim_advance_to(sim: *mut cel_sim, t_end: f64, progress: cel_progress_fn, user: *mut c_void) -> i32 {
+pub unsafe extern "C" fn cel_sim_advance_to(
+    sim: *mut cel_sim,
+    t_end: f64,
+    progress: cel_progress_fn,
+    user: *mut c_void,
+) -> i32 {
     guard("cel_sim_advance_to", sim, |s| {
         check_finite("t_end", t_end)?;
         let now = s.running("cel_sim_advance_to")?.time;

@@ -26,7 +26,9 @@ pub unsafe extern "C" fn cel_verify_riemann_density(
         check_positive("t", t)?;
         let l = arg_array::<3>("left", left)?;
         let r = arg_array::<3>("right", right)?;
-        for (name, v) in [("left density", l[0]), ("left pressure", l[2]), ("right density", r[0]), ("right pressure", r[2])] {
+        for (name, v) in
+            [("left density", l[0]), ("left pressure", l[2]), ("right density", r[0]), ("right pressure", r[2])]
+        {
             check_positive(name, v)?;
         }
         if !(hi > lo) || !lo.is_finite() || !hi.is_finite() {

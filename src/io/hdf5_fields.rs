@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::error::{CelError, Result, Status};
+use crate::error::{CelError, Result};
 
 /// A cell field to write: name (may contain '/', giving groups) and values, x fastest.
 pub struct NamedField<'a> {
@@ -15,7 +15,14 @@ pub struct NamedField<'a> {
 
 /// Writes one field file atomically.
 #[cfg(feature = "hdf5")]
-pub fn write(path: &Path, time: f64, cycle: u64, nodes: [&[f64]; 3], cells: [usize; 3], fields: &[NamedField]) -> Result<()> {
+pub fn write(
+    path: &Path,
+    time: f64,
+    cycle: u64,
+    nodes: [&[f64]; 3],
+    cells: [usize; 3],
+    fields: &[NamedField],
+) -> Result<()> {
     let tmp = super::tmp_name(path);
     let io = |e: hdf5::Error| CelError::io(path, e);
     {
@@ -24,7 +31,12 @@ pub fn write(path: &Path, time: f64, cycle: u64, nodes: [&[f64]; 3], cells: [usi
         f.new_attr::<u64>().create("cycle").map_err(io)?.write_scalar(&cycle).map_err(io)?;
         let mesh = f.create_group("mesh").map_err(io)?;
         for (axis, x) in ["x", "y", "z"].iter().zip(nodes) {
-            mesh.new_dataset::<f64>().shape(x.len()).create(format!("{axis}_nodes").as_str()).map_err(io)?.write_raw(x).map_err(io)?;
+            mesh.new_dataset::<f64>()
+                .shape(x.len())
+                .create(format!("{axis}_nodes").as_str())
+                .map_err(io)?
+                .write_raw(x)
+                .map_err(io)?;
         }
         let group = f.create_group("cells").map_err(io)?;
         for fld in fields {
@@ -49,9 +61,13 @@ pub fn write(path: &Path, time: f64, cycle: u64, nodes: [&[f64]; 3], cells: [usi
 
 /// Without the hdf5 feature: reports that the build lacks HDF5.
 #[cfg(not(feature = "hdf5"))]
-pub fn write(path: &Path, _time: f64, _cycle: u64, _nodes: [&[f64]; 3], _cells: [usize; 3], _fields: &[NamedField]) -> Result<()> {
-    Err(CelError::new(Status::ErrNotBuilt, format!("{}: cel3d was built without the 'hdf5' feature", path.display())))
+pub fn write(
+    path: &Path,
+    _time: f64,
+    _cycle: u64,
+    _nodes: [&[f64]; 3],
+    _cells: [usize; 3],
+    _fields: &[NamedField],
+) -> Result<()> {
+    Err(CelError::new(crate::error::Status::ErrNotBuilt, format!("{}: cel3d was built without the 'hdf5' feature", path.display())))
 }
-
-#[allow(dead_code)]
-fn _use(_: Status) {}

@@ -85,8 +85,16 @@ pub fn xdmf(records: &[OutputRecord], cells: [usize; 3], fields: &[String]) -> S
         "<?xml version=\"1.0\" ?>\n<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n<Xdmf Version=\"3.0\">\n  <Domain>\n    <Grid Name=\"cel3d\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
     );
     for r in records {
-        s += &format!("      <Grid Name=\"cycle_{}\" GridType=\"Uniform\">\n        <Time Value=\"{:.10e}\"/>\n", r.cycle, r.time);
-        s += &format!("        <Topology TopologyType=\"3DRectMesh\" Dimensions=\"{} {} {}\"/>\n", nz + 1, ny + 1, nx + 1);
+        s += &format!(
+            "      <Grid Name=\"cycle_{}\" GridType=\"Uniform\">\n        <Time Value=\"{:.10e}\"/>\n",
+            r.cycle, r.time
+        );
+        s += &format!(
+            "        <Topology TopologyType=\"3DRectMesh\" Dimensions=\"{} {} {}\"/>\n",
+            nz + 1,
+            ny + 1,
+            nx + 1
+        );
         s += "        <Geometry GeometryType=\"VXVYVZ\">\n";
         for (axis, n) in [("x", nx), ("y", ny), ("z", nz)] {
             s += &format!(

@@ -4,7 +4,7 @@
 //! touch only void faces, which carry no material). Symmetry planes zero the normal component.
 
 use super::face_area;
-use crate::kernels::halo::{BoundaryKind, Boundaries};
+use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::Grid;
 use crate::par::{Out, for_planes};
 
@@ -71,7 +71,9 @@ pub fn update(
                         }
                     }
                     let idx = [i, j, k][d];
-                    let on_wall = |side: usize| bc[d][side] == BoundaryKind::Symmetry && idx == if side == 0 { g } else { g + grid.cells[d] };
+                    let on_wall = |side: usize| {
+                        bc[d][side] == BoundaryKind::Symmetry && idx == if side == 0 { g } else { g + grid.cells[d] }
+                    };
                     let u = if on_wall(0) || on_wall(1) { 0.0 } else { vel0[d][n] + step_by_mass * force };
                     outs[d].set(n, u);
                 }

@@ -28,7 +28,14 @@ const VF_PRESENT: f64 = 1e-8;
 
 /// Pre- and post-sweep cell volumes of every padded cell. `remaining[d]` is true for the
 /// directions not yet remapped this step, the current one included.
-pub fn volumes(grid: &Grid, dir: usize, remaining: [bool; 3], vol_flux: &[Vec<f64>; 3], pre: &mut [f64], post: &mut [f64]) {
+pub fn volumes(
+    grid: &Grid,
+    dir: usize,
+    remaining: [bool; 3],
+    vol_flux: &[Vec<f64>; 3],
+    pre: &mut [f64],
+    post: &mut [f64],
+) {
     let (pre_o, post_o) = (Out::new(pre), Out::new(post));
     let dims = grid.cdim();
     let ns = grid.nstride();
@@ -81,8 +88,7 @@ pub fn fluxes(
                 let f = grid.n(i, j, k);
                 let c = grid.c(i, j, k) as isize;
                 let flux = vol_flux[f];
-                let (donor, upwind, downwind) =
-                    if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
+                let (donor, upwind, downwind) = if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
                 let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
                 // Fuzzy share of |flux| among the donor's materials.
                 if multi {
@@ -116,10 +122,15 @@ pub fn fluxes(
                         let rho = &mf.density;
                         let e = &mf.sie;
                         let sigma = (dvm.abs() / (fd * pre[donor])).min(1.0);
-                        let lim = if present { van_leer(rho[donor] - rho[upwind], rho[downwind] - rho[donor], sigma) } else { 0.0 };
+                        let lim = if present {
+                            van_leer(rho[donor] - rho[upwind], rho[downwind] - rho[donor], sigma)
+                        } else {
+                            0.0
+                        };
                         mflux = dvm * (rho[donor] + lim);
                         let sigma_m = (mflux.abs() / (rho[donor] * fd * pre[donor])).min(1.0);
-                        let lim_e = if present { van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m) } else { 0.0 };
+                        let lim_e =
+                            if present { van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m) } else { 0.0 };
                         eflux = mflux * (e[donor] + lim_e);
                     }
                     outs[m][1].as_ref().unwrap().set(f, mflux);
@@ -143,10 +154,8 @@ pub fn update(
     cell_mass: &mut [f64],
 ) {
     let multi = mats.len() > 1;
-    let outs: Vec<[Option<Out>; 3]> = mats
-        .iter_mut()
-        .map(|mf| [Out::opt(&mut mf.vf), Out::opt(&mut mf.density), Out::opt(&mut mf.sie)])
-        .collect();
+    let outs: Vec<[Option<Out>; 3]> =
+        mats.iter_mut().map(|mf| [Out::opt(&mut mf.vf), Out::opt(&mut mf.density), Out::opt(&mut mf.sie)]).collect();
     let mass_o = Out::new(cell_mass);
     let ns = grid.nstride()[dir];
     for_planes(grid.irange(2), |k| {
@@ -164,12 +173,14 @@ pub fn update(
                     let pre_mass = rho_o.get(c) * pre_m;
                     let post_mass = pre_mass + fl.mass[lo] - fl.mass[hi];
                     let post_energy = e_o.get(c) * pre_mass + fl.energy[lo] - fl.energy[hi];
-                    if post_m > 0.0 && post_mass > 0.0 {
-                        rho_o.set(c, post_mass / post_m);
-                        e_o.set(c, post_energy / post_mass);
-                    } else {
+                    // An emptied material keeps zero state; anything else (including NaN or a
+                    // negative mass) is passed on unchanged for the health check to report.
+                    if post_mass == 0.0 {
                         rho_o.set(c, 0.0);
                         e_o.set(c, 0.0);
+                    } else {
+                        rho_o.set(c, post_mass / post_m);
+                        e_o.set(c, post_energy / post_mass);
                     }
                     total += post_mass;
                 }

@@ -9,7 +9,7 @@
 
 use super::advec_cell::van_leer;
 use crate::fields::MaterialFields;
-use crate::kernels::halo::{BoundaryKind, Boundaries};
+use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::{GHOST, Grid};
 use crate::par::{Out, for_planes, plane_sums};
 
@@ -20,7 +20,15 @@ fn range(grid: &Grid, ax: usize, dir: usize, lo: usize, hi: usize) -> std::ops::
 }
 
 /// Node fluxes and node masses before and after the sweep.
-pub fn node_mass(grid: &Grid, dir: usize, mass_flux: &[f64], cell_mass: &[f64], node_flux: &mut [f64], pre: &mut [f64], post: &mut [f64]) {
+pub fn node_mass(
+    grid: &Grid,
+    dir: usize,
+    mass_flux: &[f64],
+    cell_mass: &[f64],
+    node_flux: &mut [f64],
+    pre: &mut [f64],
+    post: &mut [f64],
+) {
     let ns = grid.nstride();
     let cs = grid.cstride();
     let (t0, t1) = match dir {
@@ -99,7 +107,8 @@ pub fn update(
                 for i in range(grid, 0, dir, 1, 0) {
                     let n = grid.n(i, j, k) as isize;
                     let nf = node_flux[n as usize];
-                    let (donor, upwind, downwind) = if nf > 0.0 { (n, n - ns, n + ns) } else { (n + ns, n + 2 * ns, n) };
+                    let (donor, upwind, downwind) =
+                        if nf > 0.0 { (n, n - ns, n + ns) } else { (n + ns, n + 2 * ns, n) };
                     let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
                     let sigma = if mass_pre[donor] > 0.0 { (nf.abs() / mass_pre[donor]).min(1.0) } else { 1.0 };
                     let mut ke = 0.0;
@@ -153,7 +162,13 @@ pub fn update(
 /// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass.
 /// A negative share (the remap created kinetic energy) is taken from internal energy only down
 /// to zero: the part that cannot be taken is returned (J) so the driver can account for it.
-pub fn kinetic_energy_fix(grid: &Grid, mats: &mut [MaterialFields], cell_mass: &[f64], mass_post: &[f64], ke_defect: &[f64]) -> f64 {
+pub fn kinetic_energy_fix(
+    grid: &Grid,
+    mats: &mut [MaterialFields],
+    cell_mass: &[f64],
+    mass_post: &[f64],
+    ke_defect: &[f64],
+) -> f64 {
     let outs: Vec<Option<Out>> = mats.iter_mut().map(|mf| Out::opt(&mut mf.sie)).collect();
     let ns = grid.nstride();
     let unbalanced = plane_sums::<1, _>(grid.irange(2), |k| {

@@ -21,7 +21,8 @@ pub fn update(grid: &Grid, dt: f64, vel0: &[Vec<f64>; 3], vel1: &[Vec<f64>; 3], 
             for j in grid.irange(1).start..hi(1) {
                 for i in grid.irange(0).start..hi(0) {
                     let area = face_area(grid, d, i, j, k);
-                    let u = 0.5 * (face_velocity(grid, &vel0[d], d, i, j, k) + face_velocity(grid, &vel1[d], d, i, j, k));
+                    let u =
+                        0.5 * (face_velocity(grid, &vel0[d], d, i, j, k) + face_velocity(grid, &vel1[d], d, i, j, k));
                     outs[d].set(grid.n(i, j, k), dt * area * u);
                 }
             }
