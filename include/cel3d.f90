@@ -166,6 +166,39 @@ module cel3d
        integer(c_int32_t), intent(out) :: id
        integer(c_int32_t) :: st
      end function
+     function c_cel_material_add_mie_gruneisen(sim, name, rho0, c0, gamma0, a, s1, s2, s3, id) &
+          bind(C, name="cel_material_add_mie_gruneisen") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       real(c_double), value :: rho0, c0, gamma0, a, s1, s2, s3
+       integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_material_add_preset(sim, preset, name, id) bind(C, name="cel_material_add_preset") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: preset, name
+       integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function cel_material_set_elastic_plastic(sim, material, shear_modulus, yield_stress) &
+          bind(C, name="cel_material_set_elastic_plastic") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), value :: shear_modulus, yield_stress
+       integer(c_int32_t) :: st
+     end function
+     function cel_material_set_johnson_cook(sim, material, shear_modulus, a, b, n, c, m, reference_rate, &
+          room_temperature, melt_temperature, specific_heat) bind(C, name="cel_material_set_johnson_cook") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       real(c_double), value :: shear_modulus, a, b, n, c, m, reference_rate, room_temperature, &
+            melt_temperature, specific_heat
+       integer(c_int32_t) :: st
+     end function
      function cel_material_set_priority(sim, material, priority) bind(C, name="cel_material_set_priority") result(st)
        import :: c_ptr, c_int32_t
        type(c_ptr), value :: sim
@@ -373,6 +406,23 @@ contains
     integer(c_int32_t), intent(out) :: id
     integer(c_int32_t) :: st
     st = c_cel_material_add_void(sim, trim(name) // c_null_char, id)
+  end function
+
+  function cel_material_add_mie_gruneisen(sim, name, rho0, c0, gamma0, a, s1, s2, s3, id) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(in) :: rho0, c0, gamma0, a, s1, s2, s3
+    integer(c_int32_t), intent(out) :: id
+    integer(c_int32_t) :: st
+    st = c_cel_material_add_mie_gruneisen(sim, trim(name) // c_null_char, rho0, c0, gamma0, a, s1, s2, s3, id)
+  end function
+
+  function cel_material_add_preset(sim, preset, name, id) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: preset, name
+    integer(c_int32_t), intent(out) :: id
+    integer(c_int32_t) :: st
+    st = c_cel_material_add_preset(sim, trim(preset) // c_null_char, trim(name) // c_null_char, id)
   end function
 
   function cel_field_shape(sim, name, shape) result(st)

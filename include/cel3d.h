@@ -162,7 +162,8 @@ int32_t cel_grid_set_nodes(cel_sim *sim, int32_t axis, const double *nodes, int6
 int32_t cel_grid_set_graded(cel_sim *sim, int32_t axis, const double *segments, int64_t count);
 
 // Sets the boundary of one face: `axis` 0-2, `side` 0 = low, 1 = high, `kind` "symmetry"
-// (reflecting wall) or "outflow" (transmitting). Default: symmetry on every face.
+// (mirror plane), "wall" (rigid, no penetration, free slip: numerically the same mirror) or
+// "outflow" (transmitting). Default: symmetry on every face.
 int32_t cel_boundary_set(cel_sim *sim, int32_t axis, int32_t side, const char *kind);
 
 // Declares an ideal gas `p = (gamma - 1) rho e`; its id goes to `*id`. Names are 1-64
@@ -172,6 +173,47 @@ int32_t cel_material_add_ideal_gas(cel_sim *sim, const char *name, double gamma,
 // Declares void (empty space: no mass, zero pressure, no state arrays). Cells no region
 // covers become void when a void material is declared.
 int32_t cel_material_add_void(cel_sim *sim, const char *name, int32_t *id);
+
+// Declares a Mie-Grueneisen solid (seed Eq. 27, LS-DYNA form): reference density `rho0`
+// (kg/m^3), bulk sound speed `c0` (m/s), `gamma0`, volume correction `a`, Us-up coefficients
+// `s1`, `s2`, `s3`. No strength until `cel_material_set_elastic_plastic` or
+// `cel_material_set_johnson_cook`.
+int32_t cel_material_add_mie_gruneisen(cel_sim *sim,
+                                       const char *name,
+                                       double rho0,
+                                       double c0,
+                                       double gamma0,
+                                       double a,
+                                       double s1,
+                                       double s2,
+                                       double s3,
+                                       int32_t *id);
+
+// Declares a material from a preset ("air", "rebar-steel", "steel-42crmo4", "copper-ofhc",
+// "steel-4340"; docs/API.md lists their parameters and sources) under the name `name`.
+int32_t cel_material_add_preset(cel_sim *sim, const char *preset, const char *name, int32_t *id);
+
+// Gives a solid elastic-perfectly plastic strength: shear modulus (Pa), yield stress (Pa).
+int32_t cel_material_set_elastic_plastic(cel_sim *sim,
+                                         int32_t material,
+                                         double shear_modulus,
+                                         double yield_stress);
+
+// Gives a solid Johnson-Cook strength: Y = (A + B ep^n)(1 + C ln(rate/rate0))(1 - T*^m), with
+// shear modulus (Pa), A and B (Pa), n, C, m, reference rate (1/s), room and melt temperature
+// (K), specific heat (J/(kg K)); temperature from adiabatic heating T = T_room + e / c_p.
+int32_t cel_material_set_johnson_cook(cel_sim *sim,
+                                      int32_t material,
+                                      double shear_modulus,
+                                      double a,
+                                      double b,
+                                      double n,
+                                      double c,
+                                      double m,
+                                      double reference_rate,
+                                      double room_temperature,
+                                      double melt_temperature,
+                                      double specific_heat);
 
 // Sets a material's transport priority in the fuzzy-interface remap: from a mixed donor cell,
 // higher priorities are drained first; equal priorities share by volume fraction (default 0).
@@ -241,7 +283,7 @@ int32_t cel_velocity_set_radial(cel_sim *sim, const double *centre, double speed
 // `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
 // "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
 // cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
-// "volume_fraction/<material>", "density/<material>", "sie/<material>".
+// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>".
 int32_t cel_field_shape(const cel_sim *sim, const char *name, int64_t *shape);
 
 // Copies cell field `name` into `buffer`, which holds `len` doubles; `len` must equal

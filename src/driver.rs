@@ -13,13 +13,23 @@ use crate::fields::Fields;
 use crate::kernels::halo::{self, Boundaries, CELL, NODE, face};
 use crate::kernels::summary::Totals;
 use crate::kernels::viscosity::ViscosityCoefficients;
-use crate::kernels::{accelerate, advec_cell, advec_mom, calc_dt, eos, flux_calc, pdv, summary, viscosity};
+use crate::kernels::{accelerate, advec_cell, advec_mom, calc_dt, eos, flux_calc, pdv, strength, summary, viscosity};
 use crate::materials::{Material, Model};
 use crate::mesh::Grid;
 
 /// Kernel names, in the order of the timer table.
-pub const KERNELS: [&str; 9] =
-    ["eos", "viscosity", "calc_dt", "pdv", "accelerate", "flux_calc", "advec_cell", "advec_mom", "halo+check"];
+pub const KERNELS: [&str; 10] = [
+    "eos",
+    "viscosity",
+    "calc_dt",
+    "pdv",
+    "accelerate",
+    "flux_calc",
+    "advec_cell",
+    "advec_mom",
+    "halo+check",
+    "strength",
+];
 
 /// Numerical controls of the run.
 #[derive(Clone, Debug, PartialEq)]
@@ -64,6 +74,10 @@ pub struct Solver {
     pub materials: Vec<Material>,
     /// Models, indexed like `materials` (kernels take these).
     pub models: Vec<Model>,
+    /// Strength models, indexed like `materials`.
+    pub strengths: Vec<crate::materials::Strength>,
+    /// Shear modulus per material (0 without strength), for the wave speed.
+    pub shear: Vec<f64>,
     /// Fuzzy-remap priority groups (highest priority first).
     pub groups: Vec<Vec<usize>>,
     /// Boundary kinds.
@@ -81,11 +95,13 @@ pub struct Solver {
     /// Totals at initialisation.
     pub initial: Totals,
     /// Seconds spent per kernel (see [`KERNELS`]).
-    pub timers: [f64; 9],
-    /// Largest initial specific internal energy per material (scale of the negativity test).
-    pub sie_scale: Vec<f64>,
-    /// Kinetic energy the remap created where no internal energy could pay for it (J, summed
-    /// over the run): the one source of total-energy error besides round-off and boundaries.
+    pub timers: [f64; 10],
+    /// Lowest specific internal energy accepted per material by the health check, J/kg.
+    pub sie_floor: Vec<f64>,
+    /// Total energy the kinetic-energy fix could not balance (J, summed over the run; positive
+    /// = created): kinetic energy the remap created in cells with no internal energy to pay
+    /// for it, minus the loss returned to dust-only cells. With closed boundaries, total energy
+    /// minus this is conserved to round-off.
     pub energy_unbalanced: f64,
 }
 
@@ -108,9 +124,18 @@ impl Solver {
     fn halo_materials(&mut self) {
         let (g, bc) = (&self.grid, &self.bc);
         for mf in &mut self.fields.mats {
-            halo::fill(g, &mut mf.vf, CELL, None, bc);
-            halo::fill(g, &mut mf.density, CELL, None, bc);
-            halo::fill(g, &mut mf.sie, CELL, None, bc);
+            halo::fill(g, &mut mf.vf, CELL, halo::EVEN, bc);
+            halo::fill(g, &mut mf.density, CELL, halo::EVEN, bc);
+            halo::fill(g, &mut mf.sie, CELL, halo::EVEN, bc);
+            for (q, a) in mf.extra.iter_mut().enumerate() {
+                let parity = if q < 6 {
+                    let (x, y) = strength::COMPONENTS[q];
+                    halo::odd2(x, y)
+                } else {
+                    halo::EVEN
+                };
+                halo::fill(g, a, CELL, parity, bc);
+            }
         }
     }
 
@@ -118,16 +143,31 @@ impl Solver {
         let (g, bc) = (&self.grid, &self.bc);
         let v = if which1 { &mut self.fields.velocity1 } else { &mut self.fields.velocity0 };
         for (d, a) in v.iter_mut().enumerate() {
-            halo::fill(g, a, NODE, Some(d), bc);
+            halo::fill(g, a, NODE, halo::odd(d), bc);
         }
     }
 
     /// Mixture density/pressure/sound speed of the interior, ghosts refreshed.
     pub fn update_eos(&mut self) {
         let f = &mut self.fields;
-        eos::update(&self.grid, &self.models, &f.mats, &mut f.density, &mut f.pressure, &mut f.sound_speed);
+        eos::update(
+            &self.grid,
+            &self.models,
+            &self.shear,
+            &f.mats,
+            &mut f.density,
+            &mut f.pressure,
+            &mut f.sound_speed,
+        );
         for a in [&mut f.density, &mut f.pressure, &mut f.sound_speed] {
-            halo::fill(&self.grid, a, CELL, None, &self.bc);
+            halo::fill(&self.grid, a, CELL, halo::EVEN, &self.bc);
+        }
+        if !f.stress.is_empty() {
+            strength::mix(&self.grid, &f.mats, &mut f.stress);
+            for (q, a) in f.stress.iter_mut().enumerate() {
+                let (x, y) = strength::COMPONENTS[q];
+                halo::fill(&self.grid, a, CELL, halo::odd2(x, y), &self.bc);
+            }
         }
     }
 
@@ -150,13 +190,14 @@ impl Solver {
             viscosity::update(
                 &self.grid,
                 self.controls.viscosity,
+                &f.mats,
                 &f.density,
                 &f.sound_speed,
                 &f.velocity0,
                 &mut f.viscosity,
             );
             for a in f.viscosity.iter_mut() {
-                halo::fill(&self.grid, a, CELL, None, &self.bc);
+                halo::fill(&self.grid, a, CELL, halo::EVEN, &self.bc);
             }
         });
         let mut dt = timed!(self, 2, self.stable_dt());
@@ -196,16 +237,32 @@ impl Solver {
         let f = &mut self.fields;
         timed!(self, 3, {
             pdv::predict(g, dt, &self.models, &f.mats, &f.velocity0, &f.viscosity, &mut f.pressure);
-            halo::fill(g, &mut f.pressure, CELL, None, bc);
+            halo::fill(g, &mut f.pressure, CELL, halo::EVEN, bc);
         });
         timed!(self, 4, {
-            accelerate::update(g, dt, &f.density, &f.pressure, &f.viscosity, &f.velocity0, &mut f.velocity1, bc);
+            accelerate::update(
+                g,
+                dt,
+                &f.density,
+                &f.pressure,
+                &f.viscosity,
+                &f.stress,
+                &f.velocity0,
+                &mut f.velocity1,
+                bc,
+            );
             for (d, a) in f.velocity1.iter_mut().enumerate() {
-                halo::fill(g, a, NODE, Some(d), bc);
+                halo::fill(g, a, NODE, halo::odd(d), bc);
             }
         });
         timed!(self, 5, flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux));
-        timed!(self, 3, pdv::correct(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.volume_flux, &f.viscosity));
+        if !f.stress.is_empty() {
+            timed!(self, 9, strength::update(g, dt, &self.strengths, &mut f.mats, &f.velocity0, &f.velocity1));
+        }
+        timed!(self, 3, {
+            pdv::correct(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.volume_flux, &f.viscosity);
+            pdv::relax_against_void(g, &self.models, &mut f.mats, &f.volume_flux);
+        });
     }
 
     fn remap(&mut self) {
@@ -228,8 +285,8 @@ impl Solver {
                     &mut f.mass_flux,
                 );
                 advec_cell::update(g, dir, &mut f.mats, &f.mat_flux, &f.pre_volume, &f.post_volume, &mut f.cell_mass);
-                halo::fill(g, &mut f.cell_mass, CELL, None, bc);
-                halo::fill(g, &mut f.mass_flux, face(dir), Some(dir), bc);
+                halo::fill(g, &mut f.cell_mass, CELL, halo::EVEN, bc);
+                halo::fill(g, &mut f.mass_flux, face(dir), halo::odd(dir), bc);
             });
             timed!(self, 8, self.halo_velocity(true));
             timed!(self, 7, {
@@ -319,7 +376,7 @@ impl Solver {
                     let bad_state = !mf.is_void()
                         && f > 0.0
                         && (!(mf.density[c] >= 0.0 && mf.density[c].is_finite())
-                            || !(mf.sie[c] >= -1e-9 * self.sie_scale[m] - 1e-300 && mf.sie[c].is_finite()));
+                            || !(mf.sie[c] >= self.sie_floor[m] && mf.sie[c].is_finite()));
                     if bad_vf || bad_state {
                         first = c as f64;
                         return;
@@ -345,12 +402,21 @@ impl Solver {
                     if !(mf.density[c] >= 0.0 && mf.density[c].is_finite()) {
                         return Err(fail(c, name, "density", mf.density[c]));
                     }
-                    if !(mf.sie[c].is_finite() && mf.sie[c] >= -1e-9 * self.sie_scale[m] - 1e-300) {
+                    if !(mf.sie[c].is_finite() && mf.sie[c] >= self.sie_floor[m]) {
                         return Err(fail(c, name, "sie", mf.sie[c]));
                     }
                 }
             }
-            return Err(fail(c, "(all)", "volume_fraction_sum", sum));
+            let parts: Vec<String> = self
+                .fields
+                .mats
+                .iter()
+                .enumerate()
+                .map(|(m, mf)| format!("{} {:e}", self.materials[m].name, mf.vf_at(c)))
+                .collect();
+            let mut e = fail(c, "(all)", "volume_fraction_sum", sum);
+            e.message += &format!(" (fractions: {})", parts.join(", "));
+            return Err(e);
         }
         // Velocities: a NaN anywhere poisons everything downstream.
         let interior_node = |n: usize| {

@@ -15,6 +15,10 @@ pub struct MaterialFields {
     pub density: Vec<f64>,
     /// Specific internal energy, J/kg; empty for void.
     pub sie: Vec<f64>,
+    /// Mass-specific quantities remapped with the material, only for materials with strength:
+    /// deviatoric stress s_xx, s_yy, s_zz, s_xy, s_yz, s_zx (Pa) and equivalent plastic strain
+    /// (see `kernels::strength` for the indices).
+    pub extra: Vec<Vec<f64>>,
 }
 
 impl MaterialFields {
@@ -39,6 +43,8 @@ pub struct MaterialFlux {
     pub mass: Vec<f64>,
     /// Internal energy through each face (J); empty for void.
     pub energy: Vec<f64>,
+    /// Fluxes of the `extra` quantities (quantity times mass).
+    pub extra: Vec<Vec<f64>>,
 }
 
 /// All fields of a simulation's local box.
@@ -52,6 +58,8 @@ pub struct Fields {
     pub pressure: Vec<f64>,
     /// Mixture sound speed, m/s (cell).
     pub sound_speed: Vec<f64>,
+    /// Mixture deviatoric stress sum(f s) (xx, yy, zz, xy, yz, zx), Pa; empty without strength.
+    pub stress: Vec<Vec<f64>>,
     /// Artificial viscosity acting on the x, y, z faces, Pa (cell).
     pub viscosity: [Vec<f64>; 3],
     /// Node velocity at the start of the step, m/s.
@@ -89,14 +97,15 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
     let multi = materials.len() > 1;
     let mut per = 0usize;
     for m in materials {
-        let state = if m.is_void() { 0 } else { 2 };
+        let state = if m.is_void() { 0 } else { 2 } + if m.has_strength() { 7 } else { 0 };
         let vf = usize::from(multi);
         per += (state + vf) * 2; // state + face fluxes
     }
     // cell: density, pressure, sound speed, 3 viscosity, pre/post volume, cell mass = 9
     // node/face: 6 velocity, 3 volume flux, mass flux, node flux, 2 node mass, 3 momentum flux,
     // kinetic flux, kinetic defect = 18
-    (per + 9 + 18) * std::mem::size_of::<f64>()
+    let stress = if materials.iter().any(|m| m.has_strength()) { 6 } else { 0 };
+    (per + 9 + 18 + stress) * std::mem::size_of::<f64>()
 }
 
 fn alloc(n: usize, what: &str) -> Result<Vec<f64>> {
@@ -128,8 +137,19 @@ impl Fields {
                 fl.mass = alloc(nn, "mass flux")?;
                 fl.energy = alloc(nn, "energy flux")?;
             }
+            if m.has_strength() {
+                for _ in 0..crate::kernels::strength::EXTRA {
+                    mf.extra.push(alloc(nc, "stress")?);
+                    fl.extra.push(alloc(nn, "stress flux")?);
+                }
+            }
             f.mats.push(mf);
             f.mat_flux.push(fl);
+        }
+        if materials.iter().any(|m| m.has_strength()) {
+            for _ in 0..6 {
+                f.stress.push(alloc(nc, "stress")?);
+            }
         }
         f.density = alloc(nc, "density")?;
         f.pressure = alloc(nc, "pressure")?;

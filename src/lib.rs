@@ -12,6 +12,7 @@ pub mod kernels;
 pub mod materials;
 pub mod mesh;
 pub mod par;
+pub mod presets;
 pub mod regions;
 pub mod scene;
 pub mod sim;

@@ -3,6 +3,13 @@
 
 use crate::error::{CelError, Result, check_positive};
 
+/// Volume fraction below which a material in a cell is "dust": the numerical residue the remap
+/// leaves behind a moving interface. Dust keeps its mass (so mass stays exact) but takes no part
+/// in the sound speed, the artificial viscosity or the kinetic-energy fix: otherwise a residue
+/// of 1e-40 of a cell, touching nodes of very different velocity, is heated without bound and
+/// collapses the time step.
+pub const VF_DUST: f64 = 1e-8;
+
 /// Most materials one scene may declare (fixed so that kernels need no allocation).
 pub const MAX_MATERIALS: usize = 16;
 
@@ -14,8 +21,172 @@ pub enum Model {
         /// Ratio of specific heats (> 1).
         gamma: f64,
     },
+    /// Mie-Grueneisen (seed Eq. 27, in the form of its source, the LS-DYNA Gruneisen EOS):
+    /// mu = rho/rho0 - 1; for mu >= 0
+    /// p = rho0 c0^2 mu [1 + (1 - gamma0/2) mu - a/2 mu^2] / [1 - (s1-1) mu - s2 mu^2/(mu+1)
+    ///     - s3 mu^3/(mu+1)^2]^2 + (gamma0 + a mu) rho0 e,
+    /// for mu < 0: p = rho0 c0^2 mu + (gamma0 + a mu) rho0 e.
+    MieGruneisen(MieGruneisen),
     /// Empty space: no mass, zero pressure, no state arrays.
     Void,
+}
+
+/// Mie-Grueneisen parameters (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MieGruneisen {
+    /// Reference density, kg/m^3.
+    pub rho0: f64,
+    /// Bulk sound speed (intercept of the Us-up line), m/s.
+    pub c0: f64,
+    /// Grueneisen gamma.
+    pub gamma0: f64,
+    /// First-order volume correction to gamma0.
+    pub a: f64,
+    /// Us-up slope coefficients.
+    pub s1: f64,
+    /// Second coefficient.
+    pub s2: f64,
+    /// Third coefficient.
+    pub s3: f64,
+}
+
+impl MieGruneisen {
+    /// Validates the parameters.
+    pub fn validate(&self) -> Result<()> {
+        check_positive("rho0", self.rho0)?;
+        check_positive("c0", self.c0)?;
+        for (n, v) in [("gamma0", self.gamma0), ("a", self.a), ("s1", self.s1), ("s2", self.s2), ("s3", self.s3)] {
+            crate::error::check_finite(n, v)?;
+        }
+        if self.s1 < 0.0 {
+            return Err(CelError::arg("s1", format!("must be >= 0, got {}", self.s1)));
+        }
+        Ok(())
+    }
+
+    /// Pressure and squared (isentropic) sound speed at density `rho` and specific energy `e`.
+    #[inline]
+    pub fn eval(&self, rho: f64, e: f64) -> (f64, f64) {
+        let r0 = self.rho0;
+        let k = r0 * self.c0 * self.c0;
+        let mu = rho / r0 - 1.0;
+        let g = self.gamma0 + self.a * mu;
+        let (cold, dcold) = if mu >= 0.0 {
+            let num = k * mu * (1.0 + (1.0 - 0.5 * self.gamma0) * mu - 0.5 * self.a * mu * mu);
+            let dnum = k * (1.0 + 2.0 * (1.0 - 0.5 * self.gamma0) * mu - 1.5 * self.a * mu * mu);
+            let m1 = mu + 1.0;
+            let den = 1.0 - (self.s1 - 1.0) * mu - self.s2 * mu * mu / m1 - self.s3 * mu * mu * mu / (m1 * m1);
+            let dden = -(self.s1 - 1.0)
+                - self.s2 * (mu * (mu + 2.0)) / (m1 * m1)
+                - self.s3 * mu * mu * (mu + 3.0) / (m1 * m1 * m1);
+            let den2 = den * den;
+            (num / den2, (dnum * den - 2.0 * num * dden) / (den2 * den))
+        } else {
+            (k * mu, k)
+        };
+        let p = cold + g * r0 * e;
+        // dp/drho at constant e, plus (p / rho^2) dp/de at constant rho: isentropic c^2
+        let dp_drho = (dcold + self.a * r0 * e) / r0;
+        let c2 = dp_drho + p / (rho * rho) * g * r0;
+        (p, c2.max(1e-4 * self.c0 * self.c0))
+    }
+}
+
+/// Deviatoric strength model of a material.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Strength {
+    /// No deviatoric stress (gases, void).
+    None,
+    /// Elastic-perfectly plastic: shear modulus G (Pa), yield stress Y (Pa).
+    ElasticPlastic {
+        /// Shear modulus, Pa.
+        shear_modulus: f64,
+        /// Yield stress, Pa.
+        yield_stress: f64,
+    },
+    /// Johnson-Cook: Y = (A + B ep^n)(1 + C ln(max(rate/rate0, 1)))(1 - T*^m),
+    /// T* = (T - T_room)/(T_melt - T_room) clamped to [0, 1], T = T_room + e / c_p (adiabatic).
+    JohnsonCook(JohnsonCook),
+}
+
+/// Johnson-Cook parameters (SI).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JohnsonCook {
+    /// Shear modulus, Pa.
+    pub shear_modulus: f64,
+    /// A, Pa.
+    pub a: f64,
+    /// B, Pa.
+    pub b: f64,
+    /// n.
+    pub n: f64,
+    /// C.
+    pub c: f64,
+    /// m.
+    pub m: f64,
+    /// Reference plastic strain rate, 1/s.
+    pub rate0: f64,
+    /// Room temperature, K.
+    pub t_room: f64,
+    /// Melt temperature, K.
+    pub t_melt: f64,
+    /// Specific heat, J/(kg K).
+    pub specific_heat: f64,
+}
+
+impl Strength {
+    /// Shear modulus (0 without strength).
+    pub fn shear_modulus(&self) -> f64 {
+        match self {
+            Strength::None => 0.0,
+            Strength::ElasticPlastic { shear_modulus, .. } => *shear_modulus,
+            Strength::JohnsonCook(j) => j.shear_modulus,
+        }
+    }
+    /// Validates the parameters.
+    pub fn validate(&self) -> Result<()> {
+        match self {
+            Strength::None => Ok(()),
+            Strength::ElasticPlastic { shear_modulus, yield_stress } => {
+                check_positive("shear_modulus", *shear_modulus)?;
+                crate::error::check_non_negative("yield_stress", *yield_stress).map(|_| ())
+            }
+            Strength::JohnsonCook(j) => {
+                check_positive("shear_modulus", j.shear_modulus)?;
+                crate::error::check_non_negative("A", j.a)?;
+                crate::error::check_non_negative("B", j.b)?;
+                crate::error::check_non_negative("n", j.n)?;
+                crate::error::check_non_negative("C", j.c)?;
+                check_positive("m", j.m)?;
+                check_positive("reference_rate", j.rate0)?;
+                check_positive("room_temperature", j.t_room)?;
+                check_positive("specific_heat", j.specific_heat)?;
+                if !(j.t_melt > j.t_room) {
+                    return Err(CelError::arg(
+                        "melt_temperature",
+                        format!("must exceed room_temperature ({} <= {})", j.t_melt, j.t_room),
+                    ));
+                }
+                Ok(())
+            }
+        }
+    }
+    /// Flow stress at equivalent plastic strain `ep`, plastic strain rate `rate` (1/s) and
+    /// specific internal energy `e` (J/kg).
+    #[inline]
+    pub fn yield_stress(&self, ep: f64, rate: f64, e: f64) -> f64 {
+        match self {
+            Strength::None => 0.0,
+            Strength::ElasticPlastic { yield_stress, .. } => *yield_stress,
+            Strength::JohnsonCook(j) => {
+                let hard = j.a + j.b * ep.max(0.0).powf(j.n);
+                let rate_term = 1.0 + j.c * (rate / j.rate0).max(1.0).ln();
+                let t = j.t_room + e.max(0.0) / j.specific_heat;
+                let ts = ((t - j.t_room) / (j.t_melt - j.t_room)).clamp(0.0, 1.0);
+                hard * rate_term * (1.0 - ts.powf(j.m))
+            }
+        }
+    }
 }
 
 /// A declared material.
@@ -27,6 +198,8 @@ pub struct Material {
     pub model: Model,
     /// Transport priority in the fuzzy-interface remap (higher drains first; equal = shared).
     pub priority: i32,
+    /// Deviatoric strength.
+    pub strength: Strength,
 }
 
 impl Material {
@@ -37,12 +210,34 @@ impl Material {
             return Err(CelError::arg("gamma", format!("must be > 1, got {gamma}")));
         }
         check_name(name)?;
-        Ok(Material { name: name.to_string(), model: Model::IdealGas { gamma }, priority: 0 })
+        Ok(Material { name: name.to_string(), model: Model::IdealGas { gamma }, priority: 0, strength: Strength::None })
     }
     /// Void.
     pub fn void(name: &str) -> Result<Material> {
         check_name(name)?;
-        Ok(Material { name: name.to_string(), model: Model::Void, priority: 0 })
+        Ok(Material { name: name.to_string(), model: Model::Void, priority: 0, strength: Strength::None })
+    }
+    /// Mie-Grueneisen solid (strength set separately).
+    pub fn mie_gruneisen(name: &str, mg: MieGruneisen) -> Result<Material> {
+        check_name(name)?;
+        mg.validate()?;
+        Ok(Material { name: name.to_string(), model: Model::MieGruneisen(mg), priority: 0, strength: Strength::None })
+    }
+    /// Sets the strength model (solids only).
+    pub fn with_strength(mut self, s: Strength) -> Result<Material> {
+        s.validate()?;
+        if !matches!(self.model, Model::MieGruneisen(_)) && s != Strength::None {
+            return Err(CelError::arg(
+                "strength",
+                format!("material '{}' is not a solid: gases and void carry no deviatoric stress", self.name),
+            ));
+        }
+        self.strength = s;
+        Ok(self)
+    }
+    /// True if the material carries deviatoric stress.
+    pub fn has_strength(&self) -> bool {
+        self.strength != Strength::None
     }
     /// True for void (no mass, no state arrays).
     pub fn is_void(&self) -> bool {
@@ -71,14 +266,31 @@ pub fn eos(model: &Model, rho: f64, sie: f64) -> (f64, f64) {
             let c2 = (gamma * (gamma - 1.0) * sie).max(0.0);
             (p, c2)
         }
+        Model::MieGruneisen(mg) => mg.eval(rho, sie),
         Model::Void => (0.0, 0.0),
     }
+}
+
+/// Pressure and squared sound speed of a material in a cell; `void_cell`: the cell also holds
+/// void. A cell with void has a free surface in it and transmits no tension, so there the
+/// pressure is limited to >= 0 (without that, solid remnants next to void can be stretched into
+/// arbitrarily large tension).
+#[inline]
+pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, void_cell: bool) -> (f64, f64) {
+    let (p, c2) = eos(model, rho, sie);
+    if void_cell { (p.max(0.0), c2) } else { (p, c2) }
 }
 
 /// Specific internal energy of an ideal gas at pressure `p` and density `rho`.
 pub fn sie_from_pressure(model: &Model, rho: f64, p: f64) -> Result<f64> {
     match *model {
         Model::IdealGas { gamma } => Ok(p / ((gamma - 1.0) * rho)),
+        Model::MieGruneisen(mg) => {
+            // p is linear in e at fixed rho: e = (p - p(rho, 0)) / (dp/de)
+            let (p0, _) = mg.eval(rho, 0.0);
+            let (p1, _) = mg.eval(rho, 1.0);
+            Ok((p - p0) / (p1 - p0))
+        }
         Model::Void => Ok(0.0),
     }
 }
@@ -86,6 +298,49 @@ pub fn sie_from_pressure(model: &Model, rho: f64, p: f64) -> Result<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn steel() -> MieGruneisen {
+        MieGruneisen { rho0: 7860.0, c0: 4600.0, gamma0: 2.0, a: 0.43, s1: 1.33, s2: 0.0, s3: 0.0 }
+    }
+
+    #[test]
+    fn mie_gruneisen_reference_state_and_hugoniot() {
+        let m = steel();
+        let (p, c2) = m.eval(7860.0, 0.0);
+        assert_eq!(p, 0.0);
+        // at mu = 0, e = 0 the sound speed is c0
+        assert!((c2.sqrt() / 4600.0 - 1.0).abs() < 1e-12);
+        // on the Hugoniot (e = p mu / (2 rho0 (1 + mu)), a = 0, gamma0 = 0) p = rho0 c0^2 mu (1+mu)/(1-(s-1)mu)^2
+        let h = MieGruneisen { gamma0: 0.0, a: 0.0, ..m };
+        let mu: f64 = 0.1;
+        let ph = 7860.0 * 4600.0f64.powi(2) * mu * (1.0 + mu) / (1.0 - 0.33 * mu).powi(2);
+        let (p, _) = h.eval(7860.0 * (1.0 + mu), 0.0);
+        // with gamma0 = 0 the cold term is rho0 c0^2 mu (1 + mu) / den^2
+        assert!((p / ph - 1.0).abs() < 1e-12, "{p} {ph}");
+    }
+
+    #[test]
+    fn mie_gruneisen_sound_speed_matches_finite_difference() {
+        let m = steel();
+        for (rho, e) in [(8200.0, 2.0e5), (7500.0, 1.0e5)] {
+            let (p, c2) = m.eval(rho, e);
+            // isentropic derivative: de = p / rho^2 drho
+            let h = 1e-3;
+            let (pp, _) = m.eval(rho + h, e + p / (rho * rho) * h);
+            let (pm, _) = m.eval(rho - h, e - p / (rho * rho) * h);
+            let fd = (pp - pm) / (2.0 * h);
+            assert!((c2 / fd - 1.0).abs() < 1e-6, "rho {rho}: {c2} vs {fd}");
+        }
+    }
+
+    #[test]
+    fn johnson_cook_softens_and_hardens() {
+        let j = crate::presets::material("steel-42crmo4", "s").unwrap().strength;
+        assert_eq!(j.yield_stress(0.0, 0.5, 0.0), 806e6);
+        assert!(j.yield_stress(0.1, 1.0, 0.0) > 806e6);
+        assert!(j.yield_stress(0.0, 1.0, 1.0e5) < 806e6);
+        assert_eq!(j.yield_stress(0.0, 1.0, 1.0e9), 0.0);
+    }
     #[test]
     fn ideal_gas_eos() {
         let m = Model::IdealGas { gamma: 1.4 };

@@ -69,9 +69,38 @@ struct BoundarySpec {
 #[serde(deny_unknown_fields)]
 struct MaterialSpec {
     name: String,
-    model: String,
+    model: Option<String>,
+    preset: Option<String>,
     gamma: Option<f64>,
+    rho0: Option<f64>,
+    c0: Option<f64>,
+    gamma0: Option<f64>,
+    a: Option<f64>,
+    s1: Option<f64>,
+    s2: Option<f64>,
+    s3: Option<f64>,
+    strength: Option<StrengthSpec>,
     priority: Option<i32>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct StrengthSpec {
+    model: String,
+    shear_modulus: f64,
+    yield_stress: Option<f64>,
+    #[serde(rename = "A")]
+    a: Option<f64>,
+    #[serde(rename = "B")]
+    b: Option<f64>,
+    n: Option<f64>,
+    #[serde(rename = "C")]
+    c: Option<f64>,
+    m: Option<f64>,
+    reference_rate: Option<f64>,
+    room_temperature: Option<f64>,
+    melt_temperature: Option<f64>,
+    specific_heat: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -190,15 +219,61 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
     }
     for (i, m) in f.materials.iter().enumerate() {
         let what = format!("materials[{i}] ('{}')", m.name);
-        let mut mat = match m.model.as_str() {
-            "ideal_gas" => Material::ideal_gas(
+        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: needs {key}")));
+        let mut mat = match (m.model.as_deref(), m.preset.as_deref()) {
+            (Some("ideal_gas"), None) => Material::ideal_gas(&m.name, need(m.gamma, "gamma")?),
+            (Some("void"), None) => Material::void(&m.name),
+            (Some("mie_gruneisen"), None) => Material::mie_gruneisen(
                 &m.name,
-                m.gamma.ok_or_else(|| scene_err(path, format!("{what}: ideal_gas needs gamma")))?,
+                crate::materials::MieGruneisen {
+                    rho0: need(m.rho0, "rho0")?,
+                    c0: need(m.c0, "c0")?,
+                    gamma0: need(m.gamma0, "gamma0")?,
+                    a: m.a.unwrap_or(0.0),
+                    s1: need(m.s1, "s1")?,
+                    s2: m.s2.unwrap_or(0.0),
+                    s3: m.s3.unwrap_or(0.0),
+                },
             ),
-            "void" => Material::void(&m.name),
-            other => return Err(scene_err(path, format!("{what}: unknown model '{other}' (ideal_gas, void)"))),
+            (None, Some(p)) => crate::presets::material(p, &m.name),
+            (Some(other), None) => {
+                return Err(scene_err(
+                    path,
+                    format!("{what}: unknown model '{other}' (ideal_gas, mie_gruneisen, void)"),
+                ));
+            }
+            _ => return Err(scene_err(path, format!("{what}: give exactly one of model and preset"))),
         }
         .map_err(ctx(what.clone()))?;
+        if let Some(st) = &m.strength {
+            let need =
+                |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: strength needs {key}")));
+            let s = match st.model.as_str() {
+                "elastic_plastic" => crate::materials::Strength::ElasticPlastic {
+                    shear_modulus: st.shear_modulus,
+                    yield_stress: need(st.yield_stress, "yield_stress")?,
+                },
+                "johnson_cook" => crate::materials::Strength::JohnsonCook(crate::materials::JohnsonCook {
+                    shear_modulus: st.shear_modulus,
+                    a: need(st.a, "A")?,
+                    b: need(st.b, "B")?,
+                    n: need(st.n, "n")?,
+                    c: need(st.c, "C")?,
+                    m: need(st.m, "m")?,
+                    rate0: st.reference_rate.unwrap_or(1.0),
+                    t_room: need(st.room_temperature, "room_temperature")?,
+                    t_melt: need(st.melt_temperature, "melt_temperature")?,
+                    specific_heat: need(st.specific_heat, "specific_heat")?,
+                }),
+                other => {
+                    return Err(scene_err(
+                        path,
+                        format!("{what}: unknown strength model '{other}' (elastic_plastic, johnson_cook)"),
+                    ));
+                }
+            };
+            mat = mat.with_strength(s).map_err(ctx(what.clone()))?;
+        }
         if let Some(p) = m.priority {
             mat.priority = p;
         }

@@ -210,6 +210,14 @@ impl Simulation {
         Ok(())
     }
 
+    /// Sets the strength model of a declared solid.
+    pub fn set_strength(&mut self, material: usize, s: crate::materials::Strength) -> Result<()> {
+        self.need(Phase::Describing, "cel_material_set_strength")?;
+        let m = self.materials.get(material).ok_or_else(|| CelError::unknown("material id", material))?.clone();
+        self.materials[material] = m.with_strength(s)?;
+        Ok(())
+    }
+
     /// Material id by name.
     pub fn material_id(&self, name: &str) -> Result<usize> {
         self.materials.iter().position(|m| m.name == name).ok_or_else(|| CelError::unknown("material", name))
@@ -393,13 +401,25 @@ impl Simulation {
             .map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b)))
             .fold(0.0f64, f64::max)
             .max(1e-30);
-        let sie_scale =
-            fields.mats.iter().map(|mf| mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max)).collect();
+        // Gas energy is absolute (negative = unphysical beyond round-off of the energy scale);
+        // a solid's Mie-Grueneisen energy is relative to its reference state and may go below
+        // zero on cooling, so only an absurd value (-c0^2) is flagged there.
+        let sie_floor = fields
+            .mats
+            .iter()
+            .zip(&models)
+            .map(|(mf, model)| match model {
+                Model::MieGruneisen(mg) => -mg.c0 * mg.c0,
+                _ => -1e-9 * mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max) - 1e-300,
+            })
+            .collect();
         let mut solver = Solver {
             grid,
             fields,
             materials: self.materials.clone(),
             models,
+            strengths: self.materials.iter().map(|m| m.strength).collect(),
+            shear: self.materials.iter().map(|m| m.strength.shear_modulus()).collect(),
             groups,
             bc: self.bc,
             controls: self.controls.clone(),
@@ -408,8 +428,8 @@ impl Simulation {
             dt_last: 0.0,
             dt_first: 0.0,
             initial: Totals::default(),
-            timers: [0.0; 9],
-            sie_scale,
+            timers: [0.0; 10],
+            sie_floor,
             energy_unbalanced: 0.0,
         };
         pool.install(|| {
@@ -587,7 +607,7 @@ impl Simulation {
             }
         }
         for (d, a) in f.velocity0.iter_mut().enumerate() {
-            halo::fill(grid, a, NODE, Some(d), &self.bc);
+            halo::fill(grid, a, NODE, halo::odd(d), &self.bc);
         }
         Ok(())
     }
@@ -688,8 +708,8 @@ impl Simulation {
                 v.push(format!("volume_fraction/{}", m.name));
             }
             for m in self.materials.iter().filter(|m| !m.is_void()) {
-                v.push(format!("density/{}", m.name));
-                v.push(format!("sie/{}", m.name));
+                v.push(format!("material_density/{}", m.name));
+                v.push(format!("material_sie/{}", m.name));
             }
         }
         v
@@ -749,13 +769,13 @@ impl Simulation {
                         return Err(CelError::unknown("field (single-material scene has no volume fractions)", name));
                     }
                     Src::Vf(m)
-                } else if let Some(m) = mat_of("density/")? {
+                } else if let Some(m) = mat_of("material_density/")? {
                     let mf = &f.mats[m];
                     if mf.is_void() {
                         return Err(CelError::unknown("field (void has no density)", name));
                     }
                     Src::MatCell(&mf.density, m)
-                } else if let Some(m) = mat_of("sie/")? {
+                } else if let Some(m) = mat_of("material_sie/")? {
                     let mf = &f.mats[m];
                     if mf.is_void() {
                         return Err(CelError::unknown("field (void has no energy)", name));

@@ -14,7 +14,7 @@ fn material_mass(sim: &Simulation, name: &str) -> f64 {
     let s = sim.running("t").unwrap();
     let g = &s.grid;
     let f = field(sim, &format!("volume_fraction/{name}"));
-    let rho = field(sim, &format!("density/{name}"));
+    let rho = field(sim, &format!("material_density/{name}"));
     let v: f64 = g.width[0][3] * g.width[1][3] * g.width[2][3]; // uniform grids only
     f.iter().zip(&rho).map(|(a, b)| a * b * v).sum()
 }

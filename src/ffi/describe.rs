@@ -6,7 +6,7 @@ use std::ffi::c_char;
 use super::{CEL_OK, arg_array, arg_slice, arg_str, cel_sim, guard, out_ptr};
 use crate::error::{CelError, Result, Status};
 use crate::kernels::halo::BoundaryKind;
-use crate::materials::Material;
+use crate::materials::{JohnsonCook, Material, MieGruneisen, Strength};
 use crate::mesh::{Axis, GradedSegment};
 use crate::regions::Shape;
 use crate::sim::{Deposit, Region, Simulation, Thermo, VelocityInit};
@@ -72,7 +72,8 @@ pub unsafe extern "C" fn cel_grid_set_graded(sim: *mut cel_sim, axis: i32, segme
 }
 
 /// Sets the boundary of one face: `axis` 0-2, `side` 0 = low, 1 = high, `kind` "symmetry"
-/// (reflecting wall) or "outflow" (transmitting). Default: symmetry on every face.
+/// (mirror plane), "wall" (rigid, no penetration, free slip: numerically the same mirror) or
+/// "outflow" (transmitting). Default: symmetry on every face.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_boundary_set(sim: *mut cel_sim, axis: i32, side: i32, kind: *const c_char) -> i32 {
     guard("cel_boundary_set", sim, |s| {
@@ -118,6 +119,100 @@ pub unsafe extern "C" fn cel_material_add_void(sim: *mut cel_sim, name: *const c
     guard("cel_material_add_void", sim, |s| {
         let n = arg_str("name", name)?;
         add_material(s, Material::void(n)?, id)
+    })
+}
+
+/// Declares a Mie-Grueneisen solid (seed Eq. 27, LS-DYNA form): reference density `rho0`
+/// (kg/m^3), bulk sound speed `c0` (m/s), `gamma0`, volume correction `a`, Us-up coefficients
+/// `s1`, `s2`, `s3`. No strength until `cel_material_set_elastic_plastic` or
+/// `cel_material_set_johnson_cook`.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_material_add_mie_gruneisen(
+    sim: *mut cel_sim,
+    name: *const c_char,
+    rho0: f64,
+    c0: f64,
+    gamma0: f64,
+    a: f64,
+    s1: f64,
+    s2: f64,
+    s3: f64,
+    id: *mut i32,
+) -> i32 {
+    guard("cel_material_add_mie_gruneisen", sim, |s| {
+        let n = arg_str("name", name)?;
+        let mg = MieGruneisen { rho0, c0, gamma0, a, s1, s2, s3 };
+        add_material(s, Material::mie_gruneisen(n, mg)?, id)
+    })
+}
+
+/// Declares a material from a preset ("air", "rebar-steel", "steel-42crmo4", "copper-ofhc",
+/// "steel-4340"; docs/API.md lists their parameters and sources) under the name `name`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_add_preset(
+    sim: *mut cel_sim,
+    preset: *const c_char,
+    name: *const c_char,
+    id: *mut i32,
+) -> i32 {
+    guard("cel_material_add_preset", sim, |s| {
+        let p = arg_str("preset", preset)?;
+        let n = arg_str("name", name)?;
+        add_material(s, crate::presets::material(p, n)?, id)
+    })
+}
+
+/// Gives a solid elastic-perfectly plastic strength: shear modulus (Pa), yield stress (Pa).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_set_elastic_plastic(
+    sim: *mut cel_sim,
+    material: i32,
+    shear_modulus: f64,
+    yield_stress: f64,
+) -> i32 {
+    guard("cel_material_set_elastic_plastic", sim, |s| {
+        let m = material_arg(s, material)?;
+        s.set_strength(m, Strength::ElasticPlastic { shear_modulus, yield_stress })?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Gives a solid Johnson-Cook strength: Y = (A + B ep^n)(1 + C ln(rate/rate0))(1 - T*^m), with
+/// shear modulus (Pa), A and B (Pa), n, C, m, reference rate (1/s), room and melt temperature
+/// (K), specific heat (J/(kg K)); temperature from adiabatic heating T = T_room + e / c_p.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_material_set_johnson_cook(
+    sim: *mut cel_sim,
+    material: i32,
+    shear_modulus: f64,
+    a: f64,
+    b: f64,
+    n: f64,
+    c: f64,
+    m: f64,
+    reference_rate: f64,
+    room_temperature: f64,
+    melt_temperature: f64,
+    specific_heat: f64,
+) -> i32 {
+    guard("cel_material_set_johnson_cook", sim, |s| {
+        let id = material_arg(s, material)?;
+        let jc = JohnsonCook {
+            shear_modulus,
+            a,
+            b,
+            n,
+            c,
+            m,
+            rate0: reference_rate,
+            t_room: room_temperature,
+            t_melt: melt_temperature,
+            specific_heat,
+        };
+        s.set_strength(id, Strength::JohnsonCook(jc))?;
+        Ok(CEL_OK)
     })
 }
 

@@ -9,7 +9,7 @@ use crate::error::{CelError, Status};
 /// `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
 /// "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
 /// cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
-/// "volume_fraction/<material>", "density/<material>", "sie/<material>".
+/// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>".
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_char, shape: *mut i64) -> i32 {
     guard("cel_field_shape", sim as *mut cel_sim, |s| {

@@ -69,5 +69,8 @@ pub fn write(
     _cells: [usize; 3],
     _fields: &[NamedField],
 ) -> Result<()> {
-    Err(CelError::new(crate::error::Status::ErrNotBuilt, format!("{}: cel3d was built without the 'hdf5' feature", path.display())))
+    Err(CelError::new(
+        crate::error::Status::ErrNotBuilt,
+        format!("{}: cel3d was built without the 'hdf5' feature", path.display()),
+    ))
 }

@@ -1,7 +1,7 @@
 //! Accelerate kernel: node velocities from the pressure and viscosity forces on the node's
 //! control volume (a quarter of each adjacent face), u1 = u0 + dt F / m_node, with m_node an
-//! eighth of the mass of the 8 surrounding cells. Nodes with no mass keep their velocity (they
-//! touch only void faces, which carry no material). Symmetry planes zero the normal component.
+//! eighth of the mass of the 8 surrounding cells. Nodes with no mass are at rest (they touch
+//! only void faces, which carry no material; a stale velocity would invert void cells). Symmetry planes zero the normal component.
 
 use super::face_area;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
@@ -16,6 +16,7 @@ pub fn update(
     density: &[f64],
     pressure: &[f64],
     q: &[Vec<f64>; 3],
+    stress: &[Vec<f64>],
     vel0: &[Vec<f64>; 3],
     vel1: &mut [Vec<f64>; 3],
     bc: &Boundaries,
@@ -41,8 +42,9 @@ pub fn update(
                 }
                 mass *= 0.125;
                 if mass <= 0.0 {
-                    for d in 0..3 {
-                        outs[d].set(n, vel0[d][n]);
+                    // a node with no mass around it is at rest (its faces carry only void)
+                    for o in &outs {
+                        o.set(n, 0.0);
                     }
                     continue;
                 }
@@ -68,6 +70,25 @@ pub fn update(
                             };
                             let area = face_area(grid, d, ii, jj, kk);
                             force += area * ((pressure[lo] + q[d][lo]) - (pressure[hi] + q[d][hi]));
+                        }
+                    }
+                    // Deviatoric stress: force_a = sum over the 8 cells and b of s_ab * sign * A_b / 4,
+                    // sign -1 where the node is on the cell's high b-face: the adjoint of the
+                    // velocity-gradient stencil of `strength`, so s:D work is exactly balanced.
+                    if !stress.is_empty() {
+                        for dk in 0..2 {
+                            for dj in 0..2 {
+                                for di in 0..2 {
+                                    let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
+                                    let cc = grid.c(ci, cj, ck);
+                                    let side = [di, dj, dk];
+                                    for b in 0..3 {
+                                        let q = crate::kernels::strength::component(d, b);
+                                        let sign = if side[b] == 0 { -1.0 } else { 1.0 };
+                                        force += stress[q][cc] * sign * face_area(grid, b, ci, cj, ck);
+                                    }
+                                }
+                            }
                         }
                     }
                     let idx = [i, j, k][d];

@@ -23,6 +23,31 @@ pub fn van_leer(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
     }
 }
 
+/// Shares `take` among the materials of `grp` in proportion to `weight`, none more than its
+/// `cap`; what a capped material cannot take goes to the others by remaining capacity.
+#[inline(always)]
+fn distribute(take: f64, grp: &[usize], weight: &[f64], cap: &[f64], share: &mut [f64]) {
+    let wsum: f64 = grp.iter().map(|&m| weight[m]).sum();
+    let mut given = 0.0;
+    for &m in grp {
+        let s = if wsum > 0.0 { (take * weight[m] / wsum).min(cap[m]) } else { 0.0 };
+        share[m] = s;
+        given += s;
+    }
+    let rest = take - given;
+    if rest > 0.0 {
+        let room: f64 = grp.iter().map(|&m| cap[m] - share[m]).sum();
+        if room > 0.0 {
+            for &m in grp {
+                share[m] += rest * (cap[m] - share[m]) / room;
+            }
+        }
+    }
+}
+
+/// Volume fraction below which a material's residue in a cell is flushed (see `update`).
+pub const VF_FLUSH: f64 = 1e-20;
+
 /// Volume fractions below this are treated as absent for reconstruction (not for transport).
 const VF_PRESENT: f64 = 1e-8;
 
@@ -72,12 +97,16 @@ pub fn fluxes(
     mass_flux: &mut [f64],
 ) {
     let multi = mats.len() > 1;
-    let outs: Vec<[Option<Out>; 3]> = mat_flux
-        .iter_mut()
-        .map(|f| [Out::opt(&mut f.volume), Out::opt(&mut f.mass), Out::opt(&mut f.energy)])
-        .collect();
+    let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
+    let mut extra_outs: Vec<Vec<Out>> = Vec::new();
+    for f in mat_flux.iter_mut() {
+        let MaterialFlux { volume, mass, energy, extra } = f;
+        outs.push([Out::opt(volume), Out::opt(mass), Out::opt(energy)]);
+        extra_outs.push(extra.iter_mut().map(|v| Out::new(v)).collect());
+    }
     let mass_o = Out::new(mass_flux);
     let cs = grid.cstride()[dir] as isize;
+    let ns_dir = grid.nstride()[dir];
     let nmat = mats.len();
     let hi = |ax: usize| grid.irange(ax).end + usize::from(ax == dir);
     let kr = GHOST..hi(2);
@@ -90,15 +119,32 @@ pub fn fluxes(
                 let flux = vol_flux[f];
                 let (donor, upwind, downwind) = if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
                 let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
-                // Fuzzy share of |flux| among the donor's materials.
+                // Fuzzy share of |flux| among the donor's materials: weights are the donor's
+                // volume fractions reconstructed to the face (van Leer, bounded to [0, 1]), so
+                // an interface moving through the grid is not smeared like first-order upwind;
+                // priority groups drain in order; no material gives more than it has.
                 if multi {
+                    let sigma = (flux.abs() / pre[donor]).min(1.0);
+                    // the donor's total outflow this sweep (it may lose volume through both
+                    // faces): each face may take at most its proportional part of a material
+                    let nsd = ns_dir as isize;
+                    let fi = f as isize;
+                    let (lo_face, hi_face) = if flux > 0.0 { (fi - nsd, fi) } else { (fi, fi + nsd) };
+                    let out_total = vol_flux[hi_face as usize].max(0.0) + (-vol_flux[lo_face as usize]).max(0.0);
+                    let part = if out_total > 0.0 { (flux.abs() / out_total).min(1.0) } else { 1.0 };
+                    let mut weight = [0.0; crate::materials::MAX_MATERIALS];
+                    let mut cap = [0.0; crate::materials::MAX_MATERIALS];
+                    for m in 0..nmat {
+                        let f = &mats[m].vf;
+                        let lim = van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma);
+                        weight[m] = (f[donor] + lim).clamp(0.0, 1.0).min(f[donor] * 1e6);
+                        cap[m] = f[donor] * pre[donor] * part;
+                    }
                     let mut left = flux.abs();
                     for grp in groups {
-                        let gv: f64 = grp.iter().map(|&m| mats[m].vf[donor]).sum::<f64>() * pre[donor];
-                        let take = left.min(gv);
-                        for &m in grp {
-                            share[m] = if gv > 0.0 { take * mats[m].vf[donor] * pre[donor] / gv } else { 0.0 };
-                        }
+                        let gcap: f64 = grp.iter().map(|&m| cap[m]).sum();
+                        let take = left.min(gcap);
+                        distribute(take, grp, &weight, &cap, &mut share);
                         left -= take;
                     }
                 } else {
@@ -116,9 +162,11 @@ pub fn fluxes(
                         continue;
                     }
                     let (mut mflux, mut eflux) = (0.0, 0.0);
+                    let mut sigma_m = 0.0;
+                    let mut present = false;
                     if dvm != 0.0 {
                         let fd = mf.vf_at(donor);
-                        let present = mf.vf_at(upwind) > VF_PRESENT && mf.vf_at(downwind) > VF_PRESENT;
+                        present = mf.vf_at(upwind) > VF_PRESENT && mf.vf_at(downwind) > VF_PRESENT;
                         let rho = &mf.density;
                         let e = &mf.sie;
                         let sigma = (dvm.abs() / (fd * pre[donor])).min(1.0);
@@ -128,13 +176,22 @@ pub fn fluxes(
                             0.0
                         };
                         mflux = dvm * (rho[donor] + lim);
-                        let sigma_m = (mflux.abs() / (rho[donor] * fd * pre[donor])).min(1.0);
+                        sigma_m = (mflux.abs() / (rho[donor] * fd * pre[donor])).min(1.0);
                         let lim_e =
                             if present { van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m) } else { 0.0 };
                         eflux = mflux * (e[donor] + lim_e);
                     }
                     outs[m][1].as_ref().unwrap().set(f, mflux);
                     outs[m][2].as_ref().unwrap().set(f, eflux);
+                    // stress and plastic strain ride with the mass, like the energy
+                    for (x, o) in mf.extra.iter().zip(&extra_outs[m]) {
+                        let lim = if present && mflux != 0.0 {
+                            van_leer(x[donor] - x[upwind], x[downwind] - x[donor], sigma_m)
+                        } else {
+                            0.0
+                        };
+                        o.set(f, mflux * (x[donor] + lim));
+                    }
                     total_mass += mflux;
                 }
                 mass_o.set(f, total_mass);
@@ -154,38 +211,95 @@ pub fn update(
     cell_mass: &mut [f64],
 ) {
     let multi = mats.len() > 1;
-    let outs: Vec<[Option<Out>; 3]> =
-        mats.iter_mut().map(|mf| [Out::opt(&mut mf.vf), Out::opt(&mut mf.density), Out::opt(&mut mf.sie)]).collect();
+    let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
+    let mut extra_outs: Vec<Vec<Out>> = Vec::new();
+    for mf in mats.iter_mut() {
+        let MaterialFields { vf, density, sie, extra } = mf;
+        outs.push([Out::opt(vf), Out::opt(density), Out::opt(sie)]);
+        extra_outs.push(extra.iter_mut().map(|v| Out::new(v)).collect());
+    }
     let mass_o = Out::new(cell_mass);
     let ns = grid.nstride()[dir];
+    let nmat = outs.len();
+    let is_void: Vec<bool> = outs.iter().map(|o| o[1].is_none()).collect();
+    let void_idx = is_void.iter().position(|&v| v);
     for_planes(grid.irange(2), |k| {
         super::interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let lo = grid.n(i, j, k);
             let hi = lo + ns;
-            let mut total = 0.0;
+            const N: usize = crate::materials::MAX_MATERIALS;
+            let (mut vol, mut mass, mut energy, mut mass0) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
             for (m, o) in outs.iter().enumerate() {
                 let fl = &mat_flux[m];
                 let f_old = if multi { o[0].as_ref().unwrap().get(c) } else { 1.0 };
                 let pre_m = f_old * pre[c];
-                let post_m = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
+                vol[m] = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
                 if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
-                    let pre_mass = rho_o.get(c) * pre_m;
-                    let post_mass = pre_mass + fl.mass[lo] - fl.mass[hi];
-                    let post_energy = e_o.get(c) * pre_mass + fl.energy[lo] - fl.energy[hi];
+                    mass0[m] = rho_o.get(c) * pre_m;
+                    mass[m] = mass0[m] + fl.mass[lo] - fl.mass[hi];
+                    energy[m] = e_o.get(c) * mass0[m] + fl.energy[lo] - fl.energy[hi];
+                }
+            }
+            if multi {
+                // Flush material left in a cell at a fraction below VF_FLUSH: such residues
+                // sink into subnormal numbers where 0/0 appears; the mass dropped is below
+                // 1e-20 of a cell's (far under the 1e-12 conservation tolerance).
+                for m in 0..nmat {
+                    if !is_void[m] && vol[m] >= 0.0 && vol[m] < VF_FLUSH * post[c] && vol[m] != 0.0 {
+                        let to =
+                            void_idx.unwrap_or_else(|| (0..nmat).max_by(|&x, &y| vol[x].total_cmp(&vol[y])).unwrap());
+                        if to != m {
+                            vol[to] += vol[m];
+                            vol[m] = 0.0;
+                            mass[m] = 0.0;
+                            energy[m] = 0.0;
+                        }
+                    }
+                }
+            }
+            if let Some(v) = void_idx {
+                // the void is what the materials leave free: fractions then sum to 1 without
+                // drift (the void has no mass, so nothing conserved is touched)
+                let matter: f64 = (0..nmat).filter(|&m| m != v).map(|m| vol[m]).sum();
+                if vol[v] >= 0.0 && matter >= 0.0 {
+                    if matter <= post[c] {
+                        vol[v] = post[c] - matter;
+                    } else {
+                        // overfull by round-off or by the void running out: squeeze the
+                        // materials into the cell (their densities rise, masses stay)
+                        let s = post[c] / matter;
+                        for m in (0..nmat).filter(|&m| m != v) {
+                            vol[m] *= s;
+                        }
+                        vol[v] = 0.0;
+                    }
+                }
+            }
+            let mut total = 0.0;
+            for (m, o) in outs.iter().enumerate() {
+                let fl = &mat_flux[m];
+                if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
                     // An emptied material keeps zero state; anything else (including NaN or a
                     // negative mass) is passed on unchanged for the health check to report.
-                    if post_mass == 0.0 {
+                    if mass[m] == 0.0 {
                         rho_o.set(c, 0.0);
                         e_o.set(c, 0.0);
                     } else {
-                        rho_o.set(c, post_mass / post_m);
-                        e_o.set(c, post_energy / post_mass);
+                        rho_o.set(c, mass[m] / vol[m]);
+                        e_o.set(c, energy[m] / mass[m]);
                     }
-                    total += post_mass;
+                    for (x, xf) in extra_outs[m].iter().zip(&fl.extra) {
+                        let v = if mass[m] == 0.0 { 0.0 } else { (x.get(c) * mass0[m] + xf[lo] - xf[hi]) / mass[m] };
+                        x.set(c, v);
+                    }
+                    total += mass[m];
                 }
                 if multi {
-                    o[0].as_ref().unwrap().set(c, if post_m > 0.0 { post_m / post[c] } else { 0.0 });
+                    // ratios of volumes: clamp the round-off above 1 (NaN and negative values
+                    // pass through to the health check)
+                    let r = vol[m] / post[c];
+                    o[0].as_ref().unwrap().set(c, if r > 1.0 { 1.0 } else { r });
                 }
             }
             mass_o.set(c, total);

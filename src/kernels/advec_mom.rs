@@ -161,7 +161,8 @@ pub fn update(
 
 /// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass.
 /// A negative share (the remap created kinetic energy) is taken from internal energy only down
-/// to zero: the part that cannot be taken is returned (J) so the driver can account for it.
+/// to zero, and cells holding only dust receive nothing. Returns the change of total energy
+/// these two exceptions cause (J, positive = energy created) so the driver can account for it.
 pub fn kinetic_energy_fix(
     grid: &Grid,
     mats: &mut [MaterialFields],
@@ -169,10 +170,18 @@ pub fn kinetic_energy_fix(
     mass_post: &[f64],
     ke_defect: &[f64],
 ) -> f64 {
-    let outs: Vec<Option<Out>> = mats.iter_mut().map(|mf| Out::opt(&mut mf.sie)).collect();
+    let mut outs: Vec<Option<Out>> = Vec::new();
+    let mut mats_vf: Vec<&[f64]> = Vec::new();
+    for mf in mats.iter_mut() {
+        let crate::fields::MaterialFields { vf, density, sie, .. } = mf;
+        if !density.is_empty() {
+            mats_vf.push(vf);
+        }
+        outs.push(Out::opt(sie));
+    }
     let ns = grid.nstride();
     let unbalanced = plane_sums::<1, _>(grid.irange(2), |k| {
-        let mut lost = 0.0;
+        let mut excess = 0.0;
         super::interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let mc = cell_mass[c];
@@ -191,6 +200,12 @@ pub fn kinetic_energy_fix(
                     }
                 }
             }
+            let matter: f64 = mats_vf.iter().map(|v| if v.is_empty() { 1.0 } else { v[c] }).sum();
+            if matter < crate::materials::VF_DUST {
+                // dust only: its share is not returned, so the total falls by it
+                excess -= e;
+                return;
+            }
             let de = e / mc;
             // The same specific increment for every material in the cell; clip at zero energy.
             let mut emin = f64::INFINITY;
@@ -198,12 +213,12 @@ pub fn kinetic_energy_fix(
                 emin = emin.min(o.get(c));
             }
             let applied = de.max(-emin.max(0.0));
-            lost += (de - applied) * mc;
+            excess += (applied - de) * mc;
             for o in outs.iter().flatten() {
                 o.set(c, o.get(c) + applied);
             }
         });
-        [lost]
+        [excess]
     });
     unbalanced[0]
 }

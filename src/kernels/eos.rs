@@ -1,9 +1,10 @@
 //! Equation-of-state kernel: per-material pressure and sound speed, mixed into the cell's
-//! density `sum f rho`, pressure `sum f p` and sound speed `sqrt(sum f rho c^2 / rho)`.
+//! density `sum f rho`, pressure `sum f p` and sound speed `sqrt(sum f (rho c^2 + 4G/3) / rho)`
+//! (the longitudinal speed where a material has shear modulus G).
 
 use super::interior_plane;
 use crate::fields::MaterialFields;
-use crate::materials::{Model, eos};
+use crate::materials::{Model, eos_in_cell};
 use crate::mesh::Grid;
 use crate::par::{Out, for_planes};
 
@@ -11,6 +12,7 @@ use crate::par::{Out, for_planes};
 pub fn update(
     grid: &Grid,
     models: &[Model],
+    shear: &[f64],
     mats: &[MaterialFields],
     density: &mut [f64],
     pressure: &mut [f64],
@@ -21,6 +23,7 @@ pub fn update(
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let (mut rho, mut p, mut rc2) = (0.0, 0.0, 0.0);
+            let void_cell = mats.iter().any(|m| m.is_void() && m.vf_at(c) > 0.0);
             for (m, mf) in mats.iter().enumerate() {
                 if mf.is_void() {
                     continue;
@@ -29,10 +32,14 @@ pub fn update(
                 if f <= 0.0 {
                     continue;
                 }
-                let (pm, c2) = eos(&models[m], mf.density[c], mf.sie[c]);
+                let (pm, c2) = eos_in_cell(&models[m], mf.density[c], mf.sie[c], void_cell);
                 rho += f * mf.density[c];
                 p += f * pm;
-                rc2 += f * mf.density[c] * c2;
+                if f < crate::materials::VF_DUST {
+                    continue;
+                }
+                // longitudinal wave speed for solids: rho c^2 + 4 G / 3
+                rc2 += f * (mf.density[c] * c2 + 4.0 / 3.0 * shear[m]);
             }
             rho_o.set(c, rho);
             p_o.set(c, p);

@@ -56,10 +56,29 @@ pub fn face(d: usize) -> [Loc; 3] {
     l
 }
 
-/// Refreshes the ghosts of `a`. `odd_axis`: the axis along which the quantity changes sign on
-/// reflection (the normal component of a vector or a flux), if any. `node_layout` selects the
-/// node-array strides (node and face arrays) instead of cell strides.
-pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd_axis: Option<usize>, bc: &Boundaries) {
+/// Parity of a scalar: even under every reflection.
+pub const EVEN: [bool; 3] = [false; 3];
+
+/// Parity of vector component (or face flux) `d`: odd under reflection in axis `d`.
+pub fn odd(d: usize) -> [bool; 3] {
+    let mut p = EVEN;
+    p[d] = true;
+    p
+}
+
+/// Parity of tensor component (a, b): odd under reflection in an axis that is exactly one of
+/// `a` and `b` (s_xy changes sign across x = 0 and y = 0; s_xx never does).
+pub fn odd2(a: usize, b: usize) -> [bool; 3] {
+    let mut p = EVEN;
+    for (d, v) in p.iter_mut().enumerate() {
+        *v = (a == d) != (b == d);
+    }
+    p
+}
+
+/// Refreshes the ghosts of `a`. `odd[d]`: the quantity changes sign on reflection across a
+/// symmetry plane normal to axis d (see [`odd`], [`odd2`]). Node and face arrays use node strides.
+pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boundaries) {
     if a.is_empty() {
         return;
     }
@@ -75,7 +94,7 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd_axis: Option<usize>, 
             1 => (0, 2),
             _ => (0, 1),
         };
-        let odd = odd_axis == Some(ax);
+        let odd = odd[ax];
         // (ghost index, source index, negate) for both sides
         let mut pairs = [(0usize, 0usize, false); 2 * GHOST];
         let mut zero = [None; 2];
@@ -129,7 +148,7 @@ mod tests {
             *v = i as f64;
         }
         let bc = [[BoundaryKind::Symmetry; 2]; 3];
-        fill(&grid, &mut u, NODE, Some(0), &bc);
+        fill(&grid, &mut u, NODE, odd(0), &bc);
         let g = GHOST;
         assert_eq!(u[grid.n(g, 3, 3)], 0.0);
         assert_eq!(u[grid.n(g - 1, 3, 3)], -u[grid.n(g + 1, 3, 3)]);
@@ -137,7 +156,7 @@ mod tests {
         for (i, v) in c.iter_mut().enumerate() {
             *v = i as f64;
         }
-        fill(&grid, &mut c, CELL, None, &bc);
+        fill(&grid, &mut c, CELL, EVEN, &bc);
         assert_eq!(c[grid.c(g - 1, 3, 3)], c[grid.c(g, 3, 3)]);
         assert_eq!(c[grid.c(g - 2, 3, 3)], c[grid.c(g + 1, 3, 3)]);
     }

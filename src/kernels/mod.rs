@@ -9,6 +9,7 @@ pub mod eos;
 pub mod flux_calc;
 pub mod halo;
 pub mod pdv;
+pub mod strength;
 pub mod summary;
 pub mod viscosity;
 

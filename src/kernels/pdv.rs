@@ -1,10 +1,13 @@
 //! PdV kernel: the cell volume change of the Lagrangian phase and the work it does.
 //!
-//! Mixed cells use equal volumetric strain: every material in a cell changes volume by the same
-//! fraction as the cell (volume fractions are unchanged by the Lagrangian phase), so material
-//! `m` gets de_m = -p_m dV / (rho_m V) - W_q / M, where W_q = sum_d q_d dV_d is the viscous work
-//! shared by mass. Summed over materials this is -(p dV + W_q) with p = sum f_m p_m, which is
-//! exactly the work of the nodal forces in `accelerate`: total energy is conserved to round-off.
+//! Mixed-cell closure: equal volumetric strain. Every material in a cell, void included,
+//! changes volume by the cell's fraction, and does work with its own pressure:
+//! de_m = -p_m dV_m / M_m - W_q / M, where W_q = sum_d q_d dV_d is the viscous work shared by
+//! mass. Summed over materials this is -(p dV + W_q) with p = sum f_m p_m, exactly the work of
+//! the nodal forces in `accelerate`: total energy is conserved to round-off. A cell that holds
+//! void transmits no tension (`materials::eos_in_cell`), and after the corrector the solids in
+//! it relax against the void (`relax_against_void`): a free surface is neither stretched nor
+//! squeezed by the cell it sits in.
 //!
 //! The predictor advances to the half step with the old velocities and returns the half-step
 //! pressure; the corrector recomputes that half-step pressure per material (cheaper than
@@ -12,7 +15,7 @@
 
 use super::{face_area, face_velocity, interior_plane};
 use crate::fields::MaterialFields;
-use crate::materials::{Model, eos};
+use crate::materials::{MAX_MATERIALS, Model, eos_in_cell};
 use crate::mesh::Grid;
 use crate::par::{Out, for_planes};
 
@@ -27,21 +30,68 @@ fn half_step_dv(grid: &Grid, dt: f64, vel0: &[Vec<f64>; 3], i: usize, j: usize, 
     [dv(0, i + 1, j, k), dv(1, i, j + 1, k), dv(2, i, j, k + 1)]
 }
 
-/// Half-step pressure of material `m` in cell `c` with volume `v`, mass `mass`.
+/// Splits the cell volume change `dvt` among the materials in proportion to their volume
+/// (equal volumetric strain, void included; see module docs).
 #[inline(always)]
-fn half_pressure(model: &Model, mf: &MaterialFields, c: usize, v: f64, mass: f64, dv: [f64; 3], q: [f64; 3]) -> f64 {
-    half_pressure_raw(model, mf.density[c], mf.sie[c], v, mass, dv, q)
+fn split(nm: usize, f: &[f64; MAX_MATERIALS], _void: &[bool], _v: f64, dvt: f64) -> [f64; MAX_MATERIALS] {
+    let mut out = [0.0; MAX_MATERIALS];
+    for m in 0..nm {
+        out[m] = f[m] * dvt;
+    }
+    out
 }
 
+/// Specific energy change of a material: its own p dV without void, the cell's work shared by
+/// mass with void (module docs).
 #[inline(always)]
-fn cell_mass(mats: &[MaterialFields], c: usize, v: f64) -> f64 {
-    let mut m = 0.0;
-    for mf in mats {
-        if !mf.is_void() {
-            m += mf.vf_at(c) * mf.density[c] * v;
+fn work(_void_cell: bool, p_m: f64, _p_cell: f64, dvm: f64, _dvt: f64, mm: f64, mass: f64, wq: f64) -> f64 {
+    -p_m * dvm / mm - wq / mass
+}
+
+/// Half-step pressure of one material (`p_cell`: the cell's old pressure, used with void).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn half_pressure(
+    model: &Model,
+    rho: f64,
+    sie: f64,
+    f: f64,
+    v: f64,
+    dvm: f64,
+    dvt: f64,
+    mass: f64,
+    wq: f64,
+    void_cell: bool,
+    p_cell: f64,
+) -> f64 {
+    let (p, _) = eos_in_cell(model, rho, sie, void_cell);
+    let mm = f * rho * v;
+    let e = sie + work(void_cell, p, p_cell, dvm, dvt, mm, mass, wq);
+    let rho_h = mm / (f * v + dvm);
+    eos_in_cell(model, rho_h, e, void_cell).0
+}
+
+/// Old mixture pressure sum f_m p_m (needed only in cells with void).
+#[inline(always)]
+fn cell_pressure(
+    models: &[Model],
+    nm: usize,
+    f: &[f64; MAX_MATERIALS],
+    voids: &[bool],
+    rho: impl Fn(usize) -> f64,
+    sie: impl Fn(usize) -> f64,
+) -> (bool, f64) {
+    let void_cell = (0..nm).any(|m| voids[m] && f[m] > 0.0);
+    if !void_cell {
+        return (false, 0.0);
+    }
+    let mut p = 0.0;
+    for m in 0..nm {
+        if !voids[m] && f[m] > 0.0 {
+            p += f[m] * eos_in_cell(&models[m], rho(m), sie(m), true).0;
         }
     }
-    m
+    (true, p)
 }
 
 /// Predictor: writes the half-step mixture pressure of the interior cells.
@@ -55,31 +105,55 @@ pub fn predict(
     pressure: &mut [f64],
 ) {
     let p_out = Out::new(pressure);
+    let nm = mats.len();
+    let voids: Vec<bool> = mats.iter().map(|m| m.is_void()).collect();
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let v = grid.volume(i, j, k);
-            let mass = cell_mass(mats, c, v);
+            let mut f = [0.0; MAX_MATERIALS];
+            let mut mass = 0.0;
+            for (m, mf) in mats.iter().enumerate() {
+                f[m] = mf.vf_at(c);
+                if !voids[m] {
+                    mass += f[m] * mf.density[c] * v;
+                }
+            }
             if mass <= 0.0 {
                 p_out.set(c, 0.0);
                 return;
             }
             let dv = half_step_dv(grid, dt, vel0, i, j, k);
-            let qc = [q[0][c], q[1][c], q[2][c]];
+            let dvt = dv[0] + dv[1] + dv[2];
+            let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
+            let dvm = split(nm, &f, &voids, v, dvt);
+            let (void_cell, p_old) = cell_pressure(models, nm, &f, &voids, |m| mats[m].density[c], |m| mats[m].sie[c]);
             let mut p = 0.0;
             for (m, mf) in mats.iter().enumerate() {
-                let f = mf.vf_at(c);
-                if mf.is_void() || f <= 0.0 {
+                if voids[m] || f[m] <= 0.0 {
                     continue;
                 }
-                p += f * half_pressure(&models[m], mf, c, v, mass, dv, qc);
+                p += f[m]
+                    * half_pressure(
+                        &models[m],
+                        mf.density[c],
+                        mf.sie[c],
+                        f[m],
+                        v,
+                        dvm[m],
+                        dvt,
+                        mass,
+                        wq,
+                        void_cell,
+                        p_old,
+                    );
             }
             p_out.set(c, p);
         });
     });
 }
 
-/// Corrector: advances every material's density and energy over the full step.
+/// Corrector: advances every material's density, energy and volume fraction over the full step.
 pub fn correct(
     grid: &Grid,
     dt: f64,
@@ -90,66 +164,167 @@ pub fn correct(
     q: &[Vec<f64>; 3],
 ) {
     let s = grid.nstride();
+    let nm = mats.len();
     // Each task reads and writes only its own cells, through the write views.
-    let mut dens_out = Vec::new();
-    let mut sie_out = Vec::new();
-    let mut vfs: Vec<Option<&[f64]>> = Vec::new();
+    let mut dens = Vec::new();
+    let mut sies = Vec::new();
+    let mut vfs = Vec::new();
     let mut voids = Vec::new();
     for mf in mats.iter_mut() {
-        let MaterialFields { vf, density, sie } = mf;
-        voids.push(density.is_empty());
-        vfs.push(if vf.is_empty() { None } else { Some(&vf[..]) });
-        dens_out.push(Out::new(density));
-        sie_out.push(Out::new(sie));
+        voids.push(mf.density.is_empty());
+        vfs.push(Out::opt(&mut mf.vf));
+        dens.push(Out::opt(&mut mf.density));
+        sies.push(Out::opt(&mut mf.sie));
     }
-    let nm = models.len();
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let n = grid.n(i, j, k);
             let v = grid.volume(i, j, k);
-            // Rebuild a read-only view of this cell's state for the shared helpers.
+            let mut f = [0.0; MAX_MATERIALS];
             let mut mass = 0.0;
             for m in 0..nm {
+                f[m] = vfs[m].as_ref().map_or(1.0, |o| o.get(c));
                 if !voids[m] {
-                    let f = vfs[m].map_or(1.0, |a| a[c]);
-                    mass += f * dens_out[m].get(c) * v;
+                    mass += f[m] * dens[m].as_ref().unwrap().get(c) * v;
                 }
             }
             if mass <= 0.0 {
                 return;
             }
-            let dv_half = half_step_dv(grid, dt, vel0, i, j, k);
+            let dvh = half_step_dv(grid, dt, vel0, i, j, k);
+            let dvht = dvh[0] + dvh[1] + dvh[2];
+            let wqh = q[0][c] * dvh[0] + q[1][c] * dvh[1] + q[2][c] * dvh[2];
+            let dvm_h = split(nm, &f, &voids, v, dvht);
             let dv = [
                 vol_flux[0][n + s[0]] - vol_flux[0][n],
                 vol_flux[1][n + s[1]] - vol_flux[1][n],
                 vol_flux[2][n + s[2]] - vol_flux[2][n],
             ];
-            let qc = [q[0][c], q[1][c], q[2][c]];
             let dvt = dv[0] + dv[1] + dv[2];
-            let wq = qc[0] * dv[0] + qc[1] * dv[1] + qc[2] * dv[2];
+            let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
+            let dvm = split(nm, &f, &voids, v, dvt);
+            let rho_of = |m: usize| dens[m].as_ref().map_or(0.0, |o| o.get(c));
+            let sie_of = |m: usize| sies[m].as_ref().map_or(0.0, |o| o.get(c));
+            let (void_cell, p_old) = cell_pressure(models, nm, &f, &voids, rho_of, sie_of);
+            // half-step pressures first (they read the old state), then the updates
+            let mut p_half = [0.0; MAX_MATERIALS];
+            let mut p_half_cell = 0.0;
             for m in 0..nm {
-                let f = vfs[m].map_or(1.0, |a| a[c]);
-                if voids[m] || f <= 0.0 {
+                if !voids[m] && f[m] > 0.0 {
+                    p_half[m] = half_pressure(
+                        &models[m],
+                        rho_of(m),
+                        sie_of(m),
+                        f[m],
+                        v,
+                        dvm_h[m],
+                        dvht,
+                        mass,
+                        wqh,
+                        void_cell,
+                        p_old,
+                    );
+                    p_half_cell += f[m] * p_half[m];
+                }
+            }
+            for m in 0..nm {
+                if f[m] <= 0.0 {
                     continue;
                 }
-                let rho = dens_out[m].get(c);
-                let e0 = sie_out[m].get(c);
-                let p_half = half_pressure_raw(&models[m], rho, e0, v, mass, dv_half, qc);
-                sie_out[m].set(c, e0 - p_half * dvt / (rho * v) - wq / mass);
-                dens_out[m].set(c, rho * v / (v + dvt));
+                if let Some(vo) = &vfs[m] {
+                    vo.set(c, (f[m] * v + dvm[m]) / (v + dvt));
+                }
+                if voids[m] {
+                    continue;
+                }
+                let (d_o, e_o) = (dens[m].as_ref().unwrap(), sies[m].as_ref().unwrap());
+                let rho = d_o.get(c);
+                let mm = f[m] * rho * v;
+                e_o.set(c, e_o.get(c) + work(void_cell, p_half[m], p_half_cell, dvm[m], dvt, mm, mass, wq));
+                d_o.set(c, mm / (f[m] * v + dvm[m]));
             }
         });
     });
 }
 
-/// `half_pressure` on raw values (the corrector reads through its write views).
-#[inline(always)]
-fn half_pressure_raw(model: &Model, rho: f64, sie: f64, v: f64, mass: f64, dv: [f64; 3], q: [f64; 3]) -> f64 {
-    let (p, _) = eos(model, rho, sie);
-    let dvt = dv[0] + dv[1] + dv[2];
-    let wq = q[0] * dv[0] + q[1] * dv[1] + q[2] * dv[2];
-    let e = sie - p * dvt / (rho * v) - wq / mass;
-    let rho_h = rho * v / (v + dvt);
-    eos(model, rho_h, e).0
+/// Free-surface relaxation: in every cell that holds void, each Mie-Grueneisen material takes
+/// (or gives back) void volume until its pressure is zero, as far as the void allows, at
+/// constant specific energy (expansion into vacuum does no work). Fractions, densities change;
+/// mass and energy do not, so conservation is untouched.
+pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3]) {
+    let Some(void) = mats.iter().position(|m| m.is_void()) else { return };
+    if !models.iter().any(|m| matches!(m, Model::MieGruneisen(_))) || mats[void].vf.is_empty() {
+        return;
+    }
+    let s = grid.nstride();
+    let nm = mats.len();
+    let mut vfs = Vec::new();
+    let mut dens = Vec::new();
+    let mut sies: Vec<Option<&[f64]>> = Vec::new();
+    for mf in mats.iter_mut() {
+        let MaterialFields { vf, density, sie, .. } = mf;
+        vfs.push(Out::new(vf));
+        dens.push(Out::opt(density));
+        sies.push(if sie.is_empty() { None } else { Some(&sie[..]) });
+    }
+    for_planes(grid.irange(2), |k| {
+        interior_plane(grid, k, |i, j, k| {
+            let c = grid.c(i, j, k);
+            let fv = vfs[void].get(c);
+            if fv <= 0.0 {
+                return;
+            }
+            let n = grid.n(i, j, k);
+            let dvt = (vol_flux[0][n + s[0]] - vol_flux[0][n])
+                + (vol_flux[1][n + s[1]] - vol_flux[1][n])
+                + (vol_flux[2][n + s[2]] - vol_flux[2][n]);
+            let vc = grid.volume(i, j, k) + dvt;
+            if !(vc > 0.0) {
+                return; // an inverted cell is the health check's to report
+            }
+            let mut v_void = fv * vc;
+            for m in 0..nm {
+                let Model::MieGruneisen(mg) = &models[m] else { continue };
+                let f = vfs[m].get(c);
+                if f <= 0.0 {
+                    continue;
+                }
+                let d = dens[m].as_ref().unwrap();
+                let (rho, e) = (d.get(c), sies[m].unwrap()[c]);
+                let rho0 = zero_pressure_density(mg, rho, e);
+                let vm = f * vc;
+                let mass = rho * vm;
+                let dv = (mass / rho0 - vm).min(v_void).max(-0.5 * vm);
+                if dv == 0.0 {
+                    continue;
+                }
+                v_void -= dv;
+                vfs[m].set(c, (vm + dv) / vc);
+                d.set(c, mass / (vm + dv));
+            }
+            vfs[void].set(c, v_void.max(0.0) / vc);
+        });
+    });
+}
+
+/// Density at which a Mie-Grueneisen material has zero pressure at specific energy `e`
+/// (Newton from the current density; a few iterations suffice near the reference state).
+fn zero_pressure_density(mg: &crate::materials::MieGruneisen, rho: f64, e: f64) -> f64 {
+    let mut r = rho;
+    for _ in 0..8 {
+        let (p, _) = mg.eval(r, e);
+        let h = 1e-7 * mg.rho0;
+        let dp = (mg.eval(r + h, e).0 - mg.eval(r - h, e).0) / (2.0 * h);
+        if !(dp > 0.0) {
+            break;
+        }
+        let next = (r - p / dp).clamp(0.5 * mg.rho0, 2.0 * mg.rho0);
+        if (next - r).abs() <= 1e-12 * r {
+            r = next;
+            break;
+        }
+        r = next;
+    }
+    r
 }

@@ -50,6 +50,7 @@ fn limiter(du: f64, du_minus: f64, du_plus: f64) -> f64 {
 pub fn update(
     grid: &Grid,
     coeff: ViscosityCoefficients,
+    mats: &[crate::fields::MaterialFields],
     density: &[f64],
     sound_speed: &[f64],
     vel: &[Vec<f64>; 3],
@@ -60,7 +61,9 @@ pub fn update(
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
-            let rho = density[c];
+            let matter: f64 = mats.iter().filter(|m| !m.is_void()).map(|m| m.vf_at(c)).sum();
+            // no viscosity in a cell holding only dust (materials::VF_DUST)
+            let rho = if matter < crate::materials::VF_DUST { 0.0 } else { density[c] };
             for d in 0..3 {
                 let v = &vel[d];
                 let du = jump(grid, v, d, i, j, k);

@@ -1,0 +1,185 @@
+//! Strength kernel: deviatoric stress of the materials that have strength.
+//!
+//! Hypoelastic update with the Jaumann (objective) rate, s' = s + dt (2 G D' + W s - s W),
+//! then von Mises radial return to the flow stress Y of the material's model, with the
+//! equivalent plastic strain increment (sigma_eq - Y) / (3 G). D and W are the symmetric and
+//! skew parts of the velocity gradient, built from the time-centred node velocities with the
+//! same face-average stencil the nodal forces use (`accelerate`), so the deviatoric work
+//! dt V s:D that goes into internal energy equals the work of those forces exactly.
+//!
+//! Small-fraction rule: a material with volume fraction below `VF_STRENGTH` in a cell carries
+//! no deviatoric stress there (its stress is zeroed and it adds nothing to the cell's stress),
+//! so fragments in mixed cells cannot produce spurious forces.
+
+use super::interior_plane;
+use crate::fields::MaterialFields;
+use crate::materials::Strength;
+use crate::mesh::Grid;
+use crate::par::{Out, for_planes};
+
+/// Number of mass-specific quantities carried per strength material.
+pub const EXTRA: usize = 7;
+/// Index of the equivalent plastic strain among them (0..6 are s_xx, s_yy, s_zz, s_xy, s_yz, s_zx).
+pub const PLASTIC_STRAIN: usize = 6;
+/// Volume fraction below which a material carries no deviatoric stress.
+pub const VF_STRENGTH: f64 = 0.01;
+
+/// Tensor indices (a, b) of the six stored components.
+pub const COMPONENTS: [(usize, usize); 6] = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)];
+
+/// Storage index of tensor component (a, b) (symmetric).
+#[inline(always)]
+pub fn component(a: usize, b: usize) -> usize {
+    match (a.min(b), a.max(b)) {
+        (0, 0) => 0,
+        (1, 1) => 1,
+        (2, 2) => 2,
+        (0, 1) => 3,
+        (1, 2) => 4,
+        _ => 5,
+    }
+}
+
+/// Velocity gradient G[a][b] = d u_a / d x_b of cell (i, j, k) from the time-centred velocity.
+#[inline(always)]
+pub fn gradient(grid: &Grid, v0: &[Vec<f64>; 3], v1: &[Vec<f64>; 3], i: usize, j: usize, k: usize) -> [[f64; 3]; 3] {
+    let mut g = [[0.0; 3]; 3];
+    let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
+    for a in 0..3 {
+        for b in 0..3 {
+            let (mut ip, mut jp, mut kp) = (i, j, k);
+            match b {
+                0 => ip += 1,
+                1 => jp += 1,
+                _ => kp += 1,
+            }
+            let hi =
+                super::face_velocity(grid, &v0[a], b, ip, jp, kp) + super::face_velocity(grid, &v1[a], b, ip, jp, kp);
+            let lo = super::face_velocity(grid, &v0[a], b, i, j, k) + super::face_velocity(grid, &v1[a], b, i, j, k);
+            g[a][b] = 0.5 * (hi - lo) / w[b];
+        }
+    }
+    g
+}
+
+#[inline(always)]
+fn full(s: [f64; 6]) -> [[f64; 3]; 3] {
+    [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]]
+}
+
+/// Mixture deviatoric stress of the interior cells, sum over materials of f s.
+pub fn mix(grid: &Grid, mats: &[MaterialFields], stress: &mut [Vec<f64>]) {
+    let outs: Vec<Out> = stress.iter_mut().map(|v| Out::new(v)).collect();
+    for_planes(grid.irange(2), |k| {
+        interior_plane(grid, k, |i, j, k| {
+            let c = grid.c(i, j, k);
+            let mut s = [0.0; 6];
+            for mf in mats.iter().filter(|m| !m.extra.is_empty()) {
+                let f = mf.vf_at(c);
+                if f >= VF_STRENGTH {
+                    for (q, sq) in s.iter_mut().enumerate() {
+                        *sq += f * mf.extra[q][c];
+                    }
+                }
+            }
+            for (q, o) in outs.iter().enumerate() {
+                o.set(c, s[q]);
+            }
+        });
+    });
+}
+
+/// Deviatoric work with the old stress, then the stress update and radial return, for every
+/// strength material in the interior cells.
+pub fn update(
+    grid: &Grid,
+    dt: f64,
+    strengths: &[Strength],
+    mats: &mut [MaterialFields],
+    v0: &[Vec<f64>; 3],
+    v1: &[Vec<f64>; 3],
+) {
+    for (m, mf) in mats.iter_mut().enumerate() {
+        if mf.extra.is_empty() {
+            continue;
+        }
+        let model = strengths[m];
+        let g_mod = model.shear_modulus();
+        let MaterialFields { vf, density, sie, extra } = mf;
+        let vf: &[f64] = vf;
+        let density: &[f64] = density;
+        let sie_o = Out::new(sie);
+        let ex: Vec<Out> = extra.iter_mut().map(|v| Out::new(v)).collect();
+        for_planes(grid.irange(2), |k| {
+            interior_plane(grid, k, |i, j, k| {
+                let c = grid.c(i, j, k);
+                let f = if vf.is_empty() { 1.0 } else { vf[c] };
+                if f < VF_STRENGTH {
+                    for o in &ex[..6] {
+                        o.set(c, 0.0);
+                    }
+                    return;
+                }
+                let g = gradient(grid, v0, v1, i, j, k);
+                let mut s = [0.0; 6];
+                for (q, o) in ex[..6].iter().enumerate() {
+                    s[q] = o.get(c);
+                }
+                let sf = full(s);
+                // deviatoric work of the old stress (the stress the forces used)
+                let mut work = 0.0;
+                for a in 0..3 {
+                    for b in 0..3 {
+                        work += sf[a][b] * g[a][b];
+                    }
+                }
+                let e = sie_o.get(c) + dt * work / density[c];
+                sie_o.set(c, e);
+                // Jaumann update
+                let tr = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+                let mut d = [[0.0; 3]; 3];
+                let mut w = [[0.0; 3]; 3];
+                for a in 0..3 {
+                    for b in 0..3 {
+                        d[a][b] = 0.5 * (g[a][b] + g[b][a]) - if a == b { tr } else { 0.0 };
+                        w[a][b] = 0.5 * (g[a][b] - g[b][a]);
+                    }
+                }
+                let mut t = [0.0; 6];
+                let mut dd = 0.0;
+                for (q, &(a, b)) in COMPONENTS.iter().enumerate() {
+                    let mut rot = 0.0;
+                    for cc in 0..3 {
+                        rot += w[a][cc] * sf[cc][b] - sf[a][cc] * w[cc][b];
+                    }
+                    t[q] = s[q] + dt * (2.0 * g_mod * d[a][b] + rot);
+                }
+                for a in 0..3 {
+                    for b in 0..3 {
+                        dd += d[a][b] * d[a][b];
+                    }
+                }
+                // keep the trial stress deviatoric against round-off
+                let mean = (t[0] + t[1] + t[2]) / 3.0;
+                for v in &mut t[..3] {
+                    *v -= mean;
+                }
+                let j2 = 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) + t[3] * t[3] + t[4] * t[4] + t[5] * t[5];
+                let seq = (3.0 * j2).sqrt();
+                let ep = ex[PLASTIC_STRAIN].get(c);
+                let rate = (2.0 / 3.0 * dd).sqrt();
+                let y = model.yield_stress(ep, rate, e);
+                if seq > y {
+                    let scale = if seq > 0.0 { y / seq } else { 0.0 };
+                    for v in &mut t {
+                        *v *= scale;
+                    }
+                    ex[PLASTIC_STRAIN].set(c, ep + (seq - y) / (3.0 * g_mod));
+                }
+                for (q, o) in ex[..6].iter().enumerate() {
+                    o.set(c, t[q]);
+                }
+            });
+        });
+    }
+}
