@@ -74,6 +74,17 @@ int main(void) {
   expect("gas ok", cel_material_add_ideal_gas(sim, "air", 1.4, &id), CEL_OK, NULL);
   expect("gas duplicate name", cel_material_add_ideal_gas(sim, "air", 1.4, &id), CEL_ERR_ARG, "already");
   expect("priority unknown id", cel_material_set_priority(sim, 7, 1), CEL_ERR_UNKNOWN, "material");
+  int32_t steel = -1;
+  expect("mie_gruneisen NaN c0", cel_material_add_mie_gruneisen(sim, "s", 7860, NAN, 2.0, 0.4, 1.3, 0, 0, &steel), CEL_ERR_ARG, "c0");
+  expect("mie_gruneisen zero rho0", cel_material_add_mie_gruneisen(sim, "s", 0.0, 4600, 2.0, 0.4, 1.3, 0, 0, &steel), CEL_ERR_ARG, "rho0");
+  expect("preset unknown", cel_material_add_preset(sim, "unobtainium", "u", &steel), CEL_ERR_UNKNOWN, "unobtainium");
+  expect("preset NULL name", cel_material_add_preset(sim, "rebar-steel", NULL, &steel), CEL_ERR_NULL, "name");
+  expect("strength on a gas", cel_material_set_elastic_plastic(sim, id, 80e9, 400e6), CEL_ERR_ARG, "not a solid");
+  expect("preset ok", cel_material_add_preset(sim, "rebar-steel", "bar", &steel), CEL_OK, NULL);
+  expect("epp negative yield", cel_material_set_elastic_plastic(sim, steel, 80e9, -1.0), CEL_ERR_ARG, "yield_stress");
+  expect("jc melt below room", cel_material_set_johnson_cook(sim, steel, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 200, 460), CEL_ERR_ARG, "melt_temperature");
+  expect("jc unknown id", cel_material_set_johnson_cook(sim, 99, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 1800, 460), CEL_ERR_UNKNOWN, "material");
+  expect("boundary wall ok", cel_boundary_set(sim, 2, 0, "wall"), CEL_OK, NULL);
 
   /* regions */
   expect("fill unknown material", cel_region_fill_all(sim, 9, 1.0, 1.0, NULL), CEL_ERR_UNKNOWN, "material");
