@@ -30,25 +30,14 @@ fn half_step_dv(grid: &Grid, dt: f64, vel0: &[Vec<f64>; 3], i: usize, j: usize, 
     [dv(0, i + 1, j, k), dv(1, i, j + 1, k), dv(2, i, j, k + 1)]
 }
 
-/// Splits the cell volume change `dvt` among the materials in proportion to their volume
-/// (equal volumetric strain, void included; see module docs).
+/// Specific energy change of a material doing work with its own pressure `p_m` over its
+/// volume change `dvm` (mass `mm`), plus its share by mass of the viscous work `wq`.
 #[inline(always)]
-fn split(nm: usize, f: &[f64; MAX_MATERIALS], _void: &[bool], _v: f64, dvt: f64) -> [f64; MAX_MATERIALS] {
-    let mut out = [0.0; MAX_MATERIALS];
-    for m in 0..nm {
-        out[m] = f[m] * dvt;
-    }
-    out
-}
-
-/// Specific energy change of a material: its own p dV without void, the cell's work shared by
-/// mass with void (module docs).
-#[inline(always)]
-fn work(_void_cell: bool, p_m: f64, _p_cell: f64, dvm: f64, _dvt: f64, mm: f64, mass: f64, wq: f64) -> f64 {
+fn work(p_m: f64, dvm: f64, mm: f64, mass: f64, wq: f64) -> f64 {
     -p_m * dvm / mm - wq / mass
 }
 
-/// Half-step pressure of one material (`p_cell`: the cell's old pressure, used with void).
+/// Half-step pressure of one material; `void_cell`: the cell also holds void.
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn half_pressure(
@@ -58,40 +47,21 @@ fn half_pressure(
     f: f64,
     v: f64,
     dvm: f64,
-    dvt: f64,
     mass: f64,
     wq: f64,
     void_cell: bool,
-    p_cell: f64,
 ) -> f64 {
     let (p, _) = eos_in_cell(model, rho, sie, void_cell);
     let mm = f * rho * v;
-    let e = sie + work(void_cell, p, p_cell, dvm, dvt, mm, mass, wq);
+    let e = sie + work(p, dvm, mm, mass, wq);
     let rho_h = mm / (f * v + dvm);
     eos_in_cell(model, rho_h, e, void_cell).0
 }
 
-/// Old mixture pressure sum f_m p_m (needed only in cells with void).
+/// True if the cell holds void.
 #[inline(always)]
-fn cell_pressure(
-    models: &[Model],
-    nm: usize,
-    f: &[f64; MAX_MATERIALS],
-    voids: &[bool],
-    rho: impl Fn(usize) -> f64,
-    sie: impl Fn(usize) -> f64,
-) -> (bool, f64) {
-    let void_cell = (0..nm).any(|m| voids[m] && f[m] > 0.0);
-    if !void_cell {
-        return (false, 0.0);
-    }
-    let mut p = 0.0;
-    for m in 0..nm {
-        if !voids[m] && f[m] > 0.0 {
-            p += f[m] * eos_in_cell(&models[m], rho(m), sie(m), true).0;
-        }
-    }
-    (true, p)
+fn has_void(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool]) -> bool {
+    (0..nm).any(|m| voids[m] && f[m] > 0.0)
 }
 
 /// Predictor: writes the half-step mixture pressure of the interior cells.
@@ -126,27 +96,15 @@ pub fn predict(
             let dv = half_step_dv(grid, dt, vel0, i, j, k);
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
-            let dvm = split(nm, &f, &voids, v, dvt);
-            let (void_cell, p_old) = cell_pressure(models, nm, &f, &voids, |m| mats[m].density[c], |m| mats[m].sie[c]);
+            let void_cell = has_void(nm, &f, &voids);
             let mut p = 0.0;
             for (m, mf) in mats.iter().enumerate() {
                 if voids[m] || f[m] <= 0.0 {
                     continue;
                 }
+                // equal volumetric strain: material m changes volume by f_m dV
                 p += f[m]
-                    * half_pressure(
-                        &models[m],
-                        mf.density[c],
-                        mf.sie[c],
-                        f[m],
-                        v,
-                        dvm[m],
-                        dvt,
-                        mass,
-                        wq,
-                        void_cell,
-                        p_old,
-                    );
+                    * half_pressure(&models[m], mf.density[c], mf.sie[c], f[m], v, f[m] * dvt, mass, wq, void_cell);
             }
             p_out.set(c, p);
         });
@@ -195,7 +153,6 @@ pub fn correct(
             let dvh = half_step_dv(grid, dt, vel0, i, j, k);
             let dvht = dvh[0] + dvh[1] + dvh[2];
             let wqh = q[0][c] * dvh[0] + q[1][c] * dvh[1] + q[2][c] * dvh[2];
-            let dvm_h = split(nm, &f, &voids, v, dvht);
             let dv = [
                 vol_flux[0][n + s[0]] - vol_flux[0][n],
                 vol_flux[1][n + s[1]] - vol_flux[1][n],
@@ -203,46 +160,25 @@ pub fn correct(
             ];
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
-            let dvm = split(nm, &f, &voids, v, dvt);
-            let rho_of = |m: usize| dens[m].as_ref().map_or(0.0, |o| o.get(c));
-            let sie_of = |m: usize| sies[m].as_ref().map_or(0.0, |o| o.get(c));
-            let (void_cell, p_old) = cell_pressure(models, nm, &f, &voids, rho_of, sie_of);
-            // half-step pressures first (they read the old state), then the updates
-            let mut p_half = [0.0; MAX_MATERIALS];
-            let mut p_half_cell = 0.0;
-            for m in 0..nm {
-                if !voids[m] && f[m] > 0.0 {
-                    p_half[m] = half_pressure(
-                        &models[m],
-                        rho_of(m),
-                        sie_of(m),
-                        f[m],
-                        v,
-                        dvm_h[m],
-                        dvht,
-                        mass,
-                        wqh,
-                        void_cell,
-                        p_old,
-                    );
-                    p_half_cell += f[m] * p_half[m];
-                }
-            }
+            let void_cell = has_void(nm, &f, &voids);
             for m in 0..nm {
                 if f[m] <= 0.0 {
                     continue;
                 }
+                // equal volumetric strain: material m changes volume by f_m dV
+                let dvm = f[m] * dvt;
                 if let Some(vo) = &vfs[m] {
-                    vo.set(c, (f[m] * v + dvm[m]) / (v + dvt));
+                    vo.set(c, (f[m] * v + dvm) / (v + dvt));
                 }
                 if voids[m] {
                     continue;
                 }
                 let (d_o, e_o) = (dens[m].as_ref().unwrap(), sies[m].as_ref().unwrap());
-                let rho = d_o.get(c);
+                let (rho, e) = (d_o.get(c), e_o.get(c));
+                let p_half = half_pressure(&models[m], rho, e, f[m], v, f[m] * dvht, mass, wqh, void_cell);
                 let mm = f[m] * rho * v;
-                e_o.set(c, e_o.get(c) + work(void_cell, p_half[m], p_half_cell, dvm[m], dvt, mm, mass, wq));
-                d_o.set(c, mm / (f[m] * v + dvm[m]));
+                e_o.set(c, e + work(p_half, dvm, mm, mass, wq));
+                d_o.set(c, mm / (f[m] * v + dvm));
             }
         });
     });
