@@ -84,6 +84,30 @@ int main(void) {
   expect("epp negative yield", cel_material_set_elastic_plastic(sim, steel, 80e9, -1.0), CEL_ERR_ARG, "yield_stress");
   expect("jc melt below room", cel_material_set_johnson_cook(sim, steel, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 200, 460), CEL_ERR_ARG, "melt_temperature");
   expect("jc unknown id", cel_material_set_johnson_cook(sim, 99, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 1800, 460), CEL_ERR_UNKNOWN, "material");
+  /* HJC concrete: parameter array from a preset, then ill-posed edits */
+  double hjc[CEL_HJC_PARAMETERS];
+  expect("hjc preset unknown", cel_hjc_preset_parameters("hjc-99mpa", hjc, CEL_HJC_PARAMETERS), CEL_ERR_UNKNOWN, "hjc-99mpa");
+  expect("hjc preset not hjc", cel_hjc_preset_parameters("air", hjc, CEL_HJC_PARAMETERS), CEL_ERR_ARG, "not an HJC preset");
+  expect("hjc preset NULL out", cel_hjc_preset_parameters("hjc-48mpa", NULL, CEL_HJC_PARAMETERS), CEL_ERR_NULL, "params");
+  expect("hjc preset wrong count", cel_hjc_preset_parameters("hjc-48mpa", hjc, 19), CEL_ERR_SIZE, "20 parameters");
+  expect("hjc preset", cel_hjc_preset_parameters("hjc-48mpa", hjc, CEL_HJC_PARAMETERS), CEL_OK, NULL);
+  int32_t conc = -1;
+  expect("hjc NULL params", cel_material_add_hjc(sim, "c1", NULL, CEL_HJC_PARAMETERS, &conc), CEL_ERR_NULL, "params");
+  expect("hjc wrong count", cel_material_add_hjc(sim, "c1", hjc, 3, &conc), CEL_ERR_SIZE, "count");
+  double saved = hjc[12]; /* mu_crush */
+  hjc[12] = 0.0;
+  expect("hjc mu_crush 0", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_ERR_ARG, "mu_crush");
+  hjc[12] = saved;
+  saved = hjc[14]; /* mu_lock */
+  hjc[14] = 0.0005;
+  expect("hjc mu_lock <= mu_crush", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_ERR_ARG, "mu_lock");
+  hjc[14] = saved;
+  saved = hjc[6]; /* fc */
+  hjc[6] = NAN;
+  expect("hjc NaN fc", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_ERR_ARG, "fc");
+  hjc[6] = saved;
+  expect("hjc valid", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_OK, NULL);
+  expect("strength on hjc", cel_material_set_elastic_plastic(sim, conc, 80e9, 400e6), CEL_ERR_ARG, "HJC");
   expect("boundary wall ok", cel_boundary_set(sim, 2, 0, "wall"), CEL_OK, NULL);
 
   /* regions */

@@ -14,6 +14,8 @@ module cel3d
        CEL_ERR_SIZE = -3, CEL_ERR_WRONG_STATE = -4, CEL_ERR_UNKNOWN = -5, CEL_ERR_IO = -6, &
        CEL_ERR_UNSTABLE = -7, CEL_ERR_POISONED = -8, CEL_ERR_PANIC = -9, CEL_ERR_NOT_BUILT = -10, &
        CEL_ERR_SCENE = -11, CEL_ERR_MEMORY = -12, CEL_ERR_CANCELLED = -13, CEL_WARN_END_TIME = 1
+  ! Number of HJC parameters (cel_material_add_hjc, cel_hjc_preset_parameters).
+  integer(c_int32_t), parameter :: CEL_HJC_PARAMETERS = 20
 
   type, bind(C) :: cel_config
      integer(c_int64_t) :: struct_size = 24
@@ -173,6 +175,22 @@ module cel3d
        character(kind=c_char), dimension(*), intent(in) :: name
        real(c_double), value :: rho0, c0, gamma0, a, s1, s2, s3
        integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_material_add_hjc(sim, name, params, count, id) bind(C, name="cel_material_add_hjc") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       real(c_double), dimension(*), intent(in) :: params
+       integer(c_int32_t), value :: count
+       integer(c_int32_t), intent(out) :: id
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_hjc_preset_parameters(preset, params, count) bind(C, name="cel_hjc_preset_parameters") result(st)
+       import :: c_char, c_double, c_int32_t
+       character(kind=c_char), dimension(*), intent(in) :: preset
+       real(c_double), dimension(*), intent(out) :: params
+       integer(c_int32_t), value :: count
        integer(c_int32_t) :: st
      end function
      function c_cel_material_add_preset(sim, preset, name, id) bind(C, name="cel_material_add_preset") result(st)
@@ -423,6 +441,24 @@ contains
     integer(c_int32_t), intent(out) :: id
     integer(c_int32_t) :: st
     st = c_cel_material_add_preset(sim, trim(preset) // c_null_char, trim(name) // c_null_char, id)
+  end function
+
+  ! HJC concrete from params(CEL_HJC_PARAMETERS), in the order of cel3d.h (SI).
+  function cel_material_add_hjc(sim, name, params, id) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), intent(in) :: params(:)
+    integer(c_int32_t), intent(out) :: id
+    integer(c_int32_t) :: st
+    st = c_cel_material_add_hjc(sim, trim(name) // c_null_char, params, int(size(params), c_int32_t), id)
+  end function
+
+  ! Parameters of an HJC preset ("hjc-23mpa", "hjc-48mpa") into params(CEL_HJC_PARAMETERS).
+  function cel_hjc_preset_parameters(preset, params) result(st)
+    character(len=*), intent(in) :: preset
+    real(c_double), intent(out) :: params(:)
+    integer(c_int32_t) :: st
+    st = c_cel_hjc_preset_parameters(trim(preset) // c_null_char, params, int(size(params), c_int32_t))
   end function
 
   function cel_field_shape(sim, name, shape) result(st)

@@ -79,6 +79,9 @@
 // Warning: the requested time was already reached (nothing done).
 #define CEL_WARN_END_TIME 1
 
+// Number of HJC parameters (the length of the arrays of `cel_material_add_hjc`).
+#define CEL_HJC_PARAMETERS 20
+
 // Opaque simulation handle. Create with `cel_sim_create`, free with `cel_sim_destroy`.
 // One handle may be used by one thread at a time; many handles may exist per process.
 typedef struct cel_sim cel_sim;
@@ -190,8 +193,25 @@ int32_t cel_material_add_mie_gruneisen(cel_sim *sim,
                                        int32_t *id);
 
 // Declares a material from a preset ("air", "rebar-steel", "steel-42crmo4", "copper-ofhc",
-// "steel-4340"; docs/API.md lists their parameters and sources) under the name `name`.
+// "steel-4340", "hjc-23mpa", "hjc-48mpa"; docs/API.md lists their parameters and sources)
+// under the name `name`.
 int32_t cel_material_add_preset(cel_sim *sim, const char *preset, const char *name, int32_t *id);
+
+// Declares an HJC concrete (seed Eqs. 9-14: HJC pressure, strength and damage) from `count` =
+// `CEL_HJC_PARAMETERS` doubles in this order (SI): density (kg/m^3), shear_modulus (Pa), A, B,
+// C, N, fc (Pa), T (Pa), efmin, eps0 (1/s), smax, p_crush (Pa), mu_crush, p_lock (Pa), mu_lock,
+// D1, D2, K1, K2, K3 (Pa). Ill-posed values (mu_lock <= mu_crush, p_lock <= p_crush, fc <= 0,
+// a non-monotone dense curve, ...) are rejected with a message naming the parameter.
+int32_t cel_material_add_hjc(cel_sim *sim,
+                             const char *name,
+                             const double *params,
+                             int32_t count,
+                             int32_t *id);
+
+// Copies the parameters of HJC preset `preset` ("hjc-23mpa", "hjc-48mpa") into `params`
+// (`count` = `CEL_HJC_PARAMETERS`, the order of `cel_material_add_hjc`), so that a host can
+// start from a preset and change a few values. Needs no simulation handle.
+int32_t cel_hjc_preset_parameters(const char *preset, double *params, int32_t count);
 
 // Gives a solid elastic-perfectly plastic strength: shear modulus (Pa), yield stress (Pa).
 int32_t cel_material_set_elastic_plastic(cel_sim *sim,
@@ -283,8 +303,12 @@ int32_t cel_velocity_set_radial(cel_sim *sim, const double *centre, double speed
 // `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
 // "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
 // cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
-// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>".
-int32_t cel_field_shape(const cel_sim *sim, const char *name, int64_t *shape);
+// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>",
+// "material_pressure/<material>" (multi-material scenes), "plastic_strain", "material_plastic_strain/<material>"
+// (materials with strength), "damage", "material_damage/<material>" (HJC).
+int32_t cel_field_shape(const cel_sim *sim,
+                        const char *name,
+                        int64_t *shape);
 
 // Copies cell field `name` into `buffer`, which holds `len` doubles; `len` must equal
 // nx*ny*nz. The buffer stays the caller's. Running state only.

@@ -3,7 +3,8 @@
 //! the stable time step, the per-kernel timers and the after-step health check.
 //!
 //! One cycle: eos -> viscosity -> dt -> PdV predictor -> eos at the half step -> accelerate ->
-//! flux_calc -> PdV corrector -> remap sweeps (x, y, z on even cycles, z, y, x on odd ones), each
+//! flux_calc -> strength (deviatoric stress, HJC shear damage) -> PdV corrector (+ free-surface
+//! relaxation) -> HJC compaction -> remap sweeps (x, y, z on even cycles, z, y, x on odd ones), each
 //! sweep = advec_cell + advec_mom (+ kinetic energy fix).
 
 use std::time::Instant;
@@ -236,7 +237,7 @@ impl Solver {
         let (g, bc) = (&self.grid, &self.bc);
         let f = &mut self.fields;
         timed!(self, 3, {
-            pdv::predict(g, dt, &self.models, &f.mats, &f.velocity0, &f.viscosity, &mut f.pressure);
+            pdv::predict(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.viscosity, &mut f.pressure);
             halo::fill(g, &mut f.pressure, CELL, halo::EVEN, bc);
         });
         timed!(self, 4, {
@@ -256,13 +257,19 @@ impl Solver {
             }
         });
         timed!(self, 5, flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux));
+        // The strength kernel works on the start-of-step state (its deviatoric work uses the
+        // start-of-step material volume, as the stress forces do); the corrector then uses the
+        // predictor's stored half-step pressures, untouched by what the strength kernel changes.
         if !f.stress.is_empty() {
             timed!(self, 9, strength::update(g, dt, &self.strengths, &mut f.mats, &f.velocity0, &f.velocity1));
         }
         timed!(self, 3, {
-            pdv::correct(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.volume_flux, &f.viscosity);
+            pdv::correct(g, &mut f.mats, &f.volume_flux, &f.viscosity);
             pdv::relax_against_void(g, &self.models, &mut f.mats, &f.volume_flux);
         });
+        if self.strengths.iter().any(|s| matches!(s, crate::materials::Strength::Hjc(_))) {
+            timed!(self, 9, strength::compaction(g, &self.strengths, &mut f.mats));
+        }
     }
 
     fn remap(&mut self) {

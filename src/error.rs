@@ -63,6 +63,10 @@ impl CelError {
     pub fn unknown(what: &str, name: impl fmt::Display) -> CelError {
         CelError::new(Status::ErrUnknown, format!("unknown {what} '{name}'"))
     }
+    /// An unknown-name error listing the known names.
+    pub fn unknown_among(what: &str, name: impl fmt::Display, known: &str) -> CelError {
+        CelError::new(Status::ErrUnknown, format!("unknown {what} '{name}' (known: {known})"))
+    }
     /// A wrong-lifecycle-state error naming the expected call.
     pub fn state(msg: impl Into<String>) -> CelError {
         CelError::new(Status::ErrWrongState, msg)

@@ -17,8 +17,12 @@ pub struct MaterialFields {
     pub sie: Vec<f64>,
     /// Mass-specific quantities remapped with the material, only for materials with strength:
     /// deviatoric stress s_xx, s_yy, s_zz, s_xy, s_yz, s_zx (Pa) and equivalent plastic strain
-    /// (see `kernels::strength` for the indices).
+    /// (see `kernels::strength` for the indices); HJC adds mu_max and damage.
     pub extra: Vec<Vec<f64>>,
+    /// Work array of the Lagrangian phase: the material's half-step pressure (Pa) from the PdV
+    /// predictor, which the corrector's work uses, so the work matches the forces whatever the
+    /// kernels between them change; empty for void.
+    pub half_pressure: Vec<f64>,
 }
 
 impl MaterialFields {
@@ -26,6 +30,15 @@ impl MaterialFields {
     #[inline(always)]
     pub fn vf_at(&self, c: usize) -> f64 {
         if self.vf.is_empty() { 1.0 } else { self.vf[c] }
+    }
+    /// History the pressure depends on at `c`: (mu_max, damage) for HJC, zeros otherwise.
+    #[inline(always)]
+    pub fn history(&self, c: usize) -> crate::materials::History {
+        if self.extra.len() > crate::kernels::strength::DAMAGE {
+            (self.extra[crate::kernels::strength::MU_MAX][c], self.extra[crate::kernels::strength::DAMAGE][c])
+        } else {
+            (0.0, 0.0)
+        }
     }
     /// True for void (no density array).
     #[inline(always)]
@@ -97,9 +110,10 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
     let multi = materials.len() > 1;
     let mut per = 0usize;
     for m in materials {
-        let state = if m.is_void() { 0 } else { 2 } + if m.has_strength() { 7 } else { 0 };
+        let state = if m.is_void() { 0 } else { 2 } + m.extra_count();
         let vf = usize::from(multi);
         per += (state + vf) * 2; // state + face fluxes
+        per += usize::from(!m.is_void()); // half-step pressure
     }
     // cell: density, pressure, sound speed, 3 viscosity, pre/post volume, cell mass = 9
     // node/face: 6 velocity, 3 volume flux, mass flux, node flux, 2 node mass, 3 momentum flux,
@@ -134,11 +148,12 @@ impl Fields {
             if !m.is_void() {
                 mf.density = alloc(nc, "density")?;
                 mf.sie = alloc(nc, "internal energy")?;
+                mf.half_pressure = alloc(nc, "half-step pressure")?;
                 fl.mass = alloc(nn, "mass flux")?;
                 fl.energy = alloc(nn, "energy flux")?;
             }
             if m.has_strength() {
-                for _ in 0..crate::kernels::strength::EXTRA {
+                for _ in 0..m.extra_count() {
                     mf.extra.push(alloc(nc, "stress")?);
                     fl.extra.push(alloc(nn, "stress flux")?);
                 }

@@ -27,6 +27,10 @@ pub enum Model {
     ///     - s3 mu^3/(mu+1)^2]^2 + (gamma0 + a mu) rho0 e,
     /// for mu < 0: p = rho0 c0^2 mu + (gamma0 + a mu) rho0 e.
     MieGruneisen(MieGruneisen),
+    /// Holmquist-Johnson-Cook concrete (seed Eqs. 11-14): pressure from density and the
+    /// material's history (mu_max, damage), independent of internal energy. Always paired with
+    /// `Strength::Hjc` of the same parameters.
+    Hjc(crate::hjc::Hjc),
     /// Empty space: no mass, zero pressure, no state arrays.
     Void,
 }
@@ -107,6 +111,9 @@ pub enum Strength {
     /// Johnson-Cook: Y = (A + B ep^n)(1 + C ln(max(rate/rate0, 1)))(1 - T*^m),
     /// T* = (T - T_room)/(T_melt - T_room) clamped to [0, 1], T = T_room + e / c_p (adiabatic).
     JohnsonCook(JohnsonCook),
+    /// HJC strength and damage (seed Eqs. 9-10); the flow stress depends on the pressure and
+    /// the damage (see `kernels::strength`).
+    Hjc(crate::hjc::Hjc),
 }
 
 /// Johnson-Cook parameters (SI).
@@ -141,6 +148,7 @@ impl Strength {
             Strength::None => 0.0,
             Strength::ElasticPlastic { shear_modulus, .. } => *shear_modulus,
             Strength::JohnsonCook(j) => j.shear_modulus,
+            Strength::Hjc(h) => h.p.shear_modulus,
         }
     }
     /// Validates the parameters.
@@ -169,10 +177,12 @@ impl Strength {
                 }
                 Ok(())
             }
+            Strength::Hjc(h) => crate::hjc::Hjc::new(h.p).map(|_| ()),
         }
     }
     /// Flow stress at equivalent plastic strain `ep`, plastic strain rate `rate` (1/s) and
-    /// specific internal energy `e` (J/kg).
+    /// specific internal energy `e` (J/kg). HJC's flow stress depends on pressure and damage
+    /// instead: `kernels::strength` calls `Hjc::yield_stress` for it (this returns 0).
     #[inline]
     pub fn yield_stress(&self, ep: f64, rate: f64, e: f64) -> f64 {
         match self {
@@ -185,6 +195,7 @@ impl Strength {
                 let ts = ((t - j.t_room) / (j.t_melt - j.t_room)).clamp(0.0, 1.0);
                 hard * rate_term * (1.0 - ts.powf(j.m))
             }
+            Strength::Hjc(_) => 0.0,
         }
     }
 }
@@ -223,9 +234,21 @@ impl Material {
         mg.validate()?;
         Ok(Material { name: name.to_string(), model: Model::MieGruneisen(mg), priority: 0, strength: Strength::None })
     }
+    /// HJC concrete: the HJC pressure and the HJC strength of the same parameters.
+    pub fn hjc(name: &str, p: crate::hjc::HjcParams) -> Result<Material> {
+        check_name(name)?;
+        let h = crate::hjc::Hjc::new(p)?;
+        Ok(Material { name: name.to_string(), model: Model::Hjc(h), priority: 0, strength: Strength::Hjc(h) })
+    }
     /// Sets the strength model (solids only).
     pub fn with_strength(mut self, s: Strength) -> Result<Material> {
         s.validate()?;
+        if matches!(self.model, Model::Hjc(_)) || matches!(s, Strength::Hjc(_)) {
+            return Err(CelError::arg(
+                "strength",
+                format!("material '{}': the HJC strength comes only with the HJC model (cel_material_hjc)", self.name),
+            ));
+        }
         if !matches!(self.model, Model::MieGruneisen(_)) && s != Strength::None {
             return Err(CelError::arg(
                 "strength",
@@ -238,6 +261,15 @@ impl Material {
     /// True if the material carries deviatoric stress.
     pub fn has_strength(&self) -> bool {
         self.strength != Strength::None
+    }
+    /// Number of mass-specific state quantities remapped with the material (`MaterialFields::extra`):
+    /// 0 without strength, 7 with (stress + plastic strain), 9 for HJC (+ mu_max, damage).
+    pub fn extra_count(&self) -> usize {
+        match self.strength {
+            Strength::None => 0,
+            Strength::Hjc(_) => crate::kernels::strength::HJC_EXTRA,
+            _ => crate::kernels::strength::EXTRA,
+        }
     }
     /// True for void (no mass, no state arrays).
     pub fn is_void(&self) -> bool {
@@ -255,10 +287,13 @@ fn check_name(name: &str) -> Result<()> {
     }
 }
 
-/// Pressure and squared sound speed of a material at density `rho` (kg/m^3) and specific
-/// internal energy `sie` (J/kg).
+/// History a material's pressure depends on: (mu_max, damage) for HJC, unused otherwise.
+pub type History = (f64, f64);
+
+/// Pressure and squared sound speed of a material at density `rho` (kg/m^3), specific
+/// internal energy `sie` (J/kg) and history `hist`.
 #[inline]
-pub fn eos(model: &Model, rho: f64, sie: f64) -> (f64, f64) {
+pub fn eos(model: &Model, rho: f64, sie: f64, hist: History) -> (f64, f64) {
     match *model {
         Model::IdealGas { gamma } => {
             let p = (gamma - 1.0) * rho * sie;
@@ -267,21 +302,26 @@ pub fn eos(model: &Model, rho: f64, sie: f64) -> (f64, f64) {
             (p, c2)
         }
         Model::MieGruneisen(mg) => mg.eval(rho, sie),
+        Model::Hjc(h) => h.eos(rho, hist.0, hist.1),
         Model::Void => (0.0, 0.0),
     }
 }
 
 /// Pressure and squared sound speed of a material in a cell; `void_cell`: the cell also holds
 /// void. A cell with void has a free surface in it and transmits no tension, so there the
-/// pressure is limited to >= 0 (without that, solid remnants next to void can be stretched into
-/// arbitrarily large tension).
+/// pressure of a material without a tensile failure model (gas, Mie-Grueneisen) is limited to
+/// >= 0 (without that, solid remnants next to void can be stretched into arbitrarily large
+/// tension). HJC concrete has its own tension limit -T(1 - D), so it keeps its pressure: a
+/// dusting of void in a concrete cell must not take away the tensile strength that decides
+/// spall and scabbing.
 #[inline]
-pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, void_cell: bool) -> (f64, f64) {
-    let (p, c2) = eos(model, rho, sie);
-    if void_cell { (p.max(0.0), c2) } else { (p, c2) }
+pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, hist: History, void_cell: bool) -> (f64, f64) {
+    let (p, c2) = eos(model, rho, sie, hist);
+    if void_cell && !matches!(model, Model::Hjc(_)) { (p.max(0.0), c2) } else { (p, c2) }
 }
 
-/// Specific internal energy of an ideal gas at pressure `p` and density `rho`.
+/// Specific internal energy at pressure `p` and density `rho` (HJC: its pressure does not
+/// depend on energy, so a pressure cannot be painted; give a density instead).
 pub fn sie_from_pressure(model: &Model, rho: f64, p: f64) -> Result<f64> {
     match *model {
         Model::IdealGas { gamma } => Ok(p / ((gamma - 1.0) * rho)),
@@ -291,6 +331,10 @@ pub fn sie_from_pressure(model: &Model, rho: f64, p: f64) -> Result<f64> {
             let (p1, _) = mg.eval(rho, 1.0);
             Ok((p - p0) / (p1 - p0))
         }
+        Model::Hjc(_) => Err(CelError::arg(
+            "pressure",
+            "the HJC pressure is set by the density and its history, not by internal energy: paint a density instead",
+        )),
         Model::Void => Ok(0.0),
     }
 }
@@ -344,7 +388,7 @@ mod tests {
     #[test]
     fn ideal_gas_eos() {
         let m = Model::IdealGas { gamma: 1.4 };
-        let (p, c2) = eos(&m, 1.0, 2.5);
+        let (p, c2) = eos(&m, 1.0, 2.5, (0.0, 0.0));
         assert!((p - 1.0).abs() < 1e-15);
         assert!((c2 - 1.4).abs() < 1e-15);
         assert!((sie_from_pressure(&m, 1.0, 1.0).unwrap() - 2.5).abs() < 1e-15);

@@ -8,12 +8,66 @@
 //! | `steel-42crmo4` | Mie-Grueneisen from E, nu (c0 = sqrt(K/rho)); s1 1.49, gamma0 2.17 (4340 values, assumed) | Johnson-Cook (DynELA) |
 //! | `copper-ofhc` | Mie-Grueneisen (Steinberg) | Johnson-Cook (Uintah) |
 //! | `steel-4340` | Mie-Grueneisen | Johnson-Cook (Johnson & Cook 1983) |
+//! | `hjc-23mpa` | HJC pressure, seed Table 4 | HJC strength and damage, seed Table 4 |
+//! | `hjc-48mpa` | HJC pressure, seed Table 5 | HJC strength and damage, seed Table 5 |
+//!
+//! The seed's tables give the reference strain rate as 1e-6 per microsecond, i.e. 1 per second.
 
 use crate::error::{CelError, Result};
+use crate::hjc::HjcParams;
 use crate::materials::{JohnsonCook, Material, MieGruneisen, Strength};
 
 /// Names of the presets.
-pub const NAMES: &[&str] = &["air", "rebar-steel", "steel-42crmo4", "copper-ofhc", "steel-4340"];
+pub const NAMES: &[&str] =
+    &["air", "rebar-steel", "steel-42crmo4", "copper-ofhc", "steel-4340", "hjc-23mpa", "hjc-48mpa"];
+
+/// Seed Table 4: HJC for 23 MPa concrete (after Chen et al. 2011), SI.
+pub const HJC_23MPA: HjcParams = HjcParams {
+    density: 2040.0,
+    shear_modulus: 7.917e9,
+    a: 0.79,
+    b: 1.3871,
+    c: 0.007,
+    n: 0.37625,
+    fc: 23.0e6,
+    t: 2.55e6,
+    efmin: 0.01,
+    eps0: 1.0,
+    smax: 30.0,
+    p_crush: 7.667e6,
+    mu_crush: 0.00128,
+    p_lock: 0.596e9,
+    mu_lock: 0.299,
+    d1: 0.036,
+    d2: 1.0,
+    k1: 85.0e9,
+    k2: -171.0e9,
+    k3: 208.0e9,
+};
+
+/// Seed Table 5: HJC for 48 MPa concrete (Holmquist, Johnson & Cook 1993), SI.
+pub const HJC_48MPA: HjcParams = HjcParams {
+    density: 2440.0,
+    shear_modulus: 14.86e9,
+    a: 0.79,
+    b: 1.6,
+    c: 0.007,
+    n: 0.61,
+    fc: 48.0e6,
+    t: 4.0e6,
+    efmin: 0.01,
+    eps0: 1.0,
+    smax: 7.0,
+    p_crush: 16.0e6,
+    mu_crush: 0.001,
+    p_lock: 0.8e9,
+    mu_lock: 0.1,
+    d1: 0.04,
+    d2: 1.0,
+    k1: 85.0e9,
+    k2: -171.0e9,
+    k3: 208.0e9,
+};
 
 /// Specific heat assumed for steels where the reference gives none, J/(kg K).
 const STEEL_SPECIFIC_HEAT: f64 = 460.0;
@@ -80,7 +134,9 @@ pub fn material(preset: &str, name: &str) -> Result<Material> {
             t_melt: 1793.0,
             specific_heat: 477.0,
         })),
-        other => Err(CelError::unknown("preset", format!("{other}' (known: {}", NAMES.join(", ") + ")"))),
+        "hjc-23mpa" => Material::hjc(name, HJC_23MPA),
+        "hjc-48mpa" => Material::hjc(name, HJC_48MPA),
+        other => Err(CelError::unknown_among("preset", other, &NAMES.join(", "))),
     }
 }
 
@@ -147,6 +203,14 @@ mod tests {
             (mg.c0, mg.s1, mg.gamma0),
             (get(&t, "copper_ofhc", "mg_c0"), get(&t, "copper_ofhc", "mg_s1"), get(&t, "copper_ofhc", "mg_gamma0"))
         );
+        for (preset, sec) in [("hjc-23mpa", "hjc_23mpa"), ("hjc-48mpa", "hjc_48mpa")] {
+            let m = material(preset, "c").unwrap();
+            let Model::Hjc(h) = m.model else { panic!() };
+            assert_eq!(m.strength, Strength::Hjc(h));
+            for (k, v) in crate::hjc::PARAMETER_NAMES.iter().zip(h.p.as_array()) {
+                assert_eq!(get(&t, sec, k), v, "{sec}.{k}");
+            }
+        }
         assert!(material("unobtainium", "x").is_err());
     }
 }

@@ -80,6 +80,9 @@ struct MaterialSpec {
     s2: Option<f64>,
     s3: Option<f64>,
     strength: Option<StrengthSpec>,
+    /// HJC parameters (model = "hjc"): `base` = an HJC preset to start from, then any of
+    /// `hjc::PARAMETER_NAMES` to set or override.
+    hjc: Option<toml::Table>,
     priority: Option<i32>,
 }
 
@@ -235,16 +238,26 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
                     s3: m.s3.unwrap_or(0.0),
                 },
             ),
+            (Some("hjc"), None) => {
+                let t = m
+                    .hjc
+                    .as_ref()
+                    .ok_or_else(|| scene_err(path, format!("{what}: model 'hjc' needs a [materials.hjc] table")))?;
+                Material::hjc(&m.name, hjc_params(t).map_err(|e| scene_err(path, format!("{what}: hjc: {e}")))?)
+            }
             (None, Some(p)) => crate::presets::material(p, &m.name),
             (Some(other), None) => {
                 return Err(scene_err(
                     path,
-                    format!("{what}: unknown model '{other}' (ideal_gas, mie_gruneisen, void)"),
+                    format!("{what}: unknown model '{other}' (ideal_gas, mie_gruneisen, hjc, void)"),
                 ));
             }
             _ => return Err(scene_err(path, format!("{what}: give exactly one of model and preset"))),
         }
         .map_err(ctx(what.clone()))?;
+        if m.hjc.is_some() && m.model.as_deref() != Some("hjc") {
+            return Err(scene_err(path, format!("{what}: an hjc table needs model = \"hjc\"")));
+        }
         if let Some(st) = &m.strength {
             let need =
                 |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: strength needs {key}")));
@@ -399,4 +412,35 @@ end_time = 0.1
         let e = parse(&bad, Path::new("bad.toml")).err().unwrap();
         assert!(e.message.contains("materials[0]") && e.message.contains("gamma"), "{}", e.message);
     }
+}
+
+/// HJC parameters from a scene table: `base` preset (optional), then named overrides; every
+/// parameter must end up set.
+fn hjc_params(t: &toml::Table) -> std::result::Result<crate::hjc::HjcParams, String> {
+    use crate::hjc::PARAMETER_NAMES;
+    let mut v = [f64::NAN; 20];
+    if let Some(b) = t.get("base") {
+        let name = b.as_str().ok_or("base must be a preset name")?;
+        match crate::presets::material(name, "base").map_err(|e| e.message)?.model {
+            crate::materials::Model::Hjc(h) => v = h.p.as_array(),
+            _ => return Err(format!("base '{name}' is not an HJC preset (hjc-23mpa, hjc-48mpa)")),
+        }
+    }
+    for (k, val) in t {
+        if k == "base" {
+            continue;
+        }
+        let i = PARAMETER_NAMES
+            .iter()
+            .position(|n| n == k)
+            .ok_or_else(|| format!("unknown parameter '{k}' (known: base, {})", PARAMETER_NAMES.join(", ")))?;
+        v[i] = val
+            .as_float()
+            .or_else(|| val.as_integer().map(|x| x as f64))
+            .ok_or_else(|| format!("{k} must be a number"))?;
+    }
+    if let Some(i) = v.iter().position(|x| x.is_nan()) {
+        return Err(format!("parameter '{}' is not set (give it, or a base preset)", PARAMETER_NAMES[i]));
+    }
+    Ok(crate::hjc::HjcParams::from_array(v))
 }

@@ -340,11 +340,11 @@ impl Simulation {
                 return Ok(());
             }
             _ => {
-                return Err(CelError::unknown(
+                return Err(CelError::unknown_among(
                     "control",
-                    format!(
-                        "{name}' (known: cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every"
-                    ),
+                    name,
+                    "cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, \
+                     viscosity_linear, kinetic_energy_fix, fill_samples, history_every",
                 ));
             }
         }
@@ -410,6 +410,8 @@ impl Simulation {
             .zip(&models)
             .map(|(mf, model)| match model {
                 Model::MieGruneisen(mg) => -mg.c0 * mg.c0,
+                // HJC pressure does not depend on energy; flag only an absurd value
+                Model::Hjc(h) => -h.k_elastic / h.p.density,
                 _ => -1e-9 * mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max) - 1e-300,
             })
             .collect();
@@ -710,6 +712,19 @@ impl Simulation {
             for m in self.materials.iter().filter(|m| !m.is_void()) {
                 v.push(format!("material_density/{}", m.name));
                 v.push(format!("material_sie/{}", m.name));
+                v.push(format!("material_pressure/{}", m.name));
+            }
+        }
+        if self.materials.iter().any(|m| m.has_strength()) {
+            v.push("plastic_strain".into());
+            for m in self.materials.iter().filter(|m| m.has_strength()) {
+                v.push(format!("material_plastic_strain/{}", m.name));
+            }
+        }
+        if self.materials.iter().any(|m| matches!(m.model, Model::Hjc(_))) {
+            v.push("damage".into());
+            for m in self.materials.iter().filter(|m| matches!(m.model, Model::Hjc(_))) {
+                v.push(format!("material_damage/{}", m.name));
             }
         }
         v
@@ -753,7 +768,21 @@ impl Simulation {
             Visc,
             Vf(usize),
             MatCell(&'a [f64], usize),
+            MatPressure(usize),
+            /// Volume-fraction-weighted mean of extra quantity `q` over the materials that have it.
+            Mixed(usize),
         }
+        use crate::kernels::strength::{DAMAGE, PLASTIC_STRAIN};
+        let extra_of = |prefix: &str, q: usize| -> Result<Option<&[f64]>> {
+            match mat_of(prefix)? {
+                Some(m) if f.mats[m].extra.len() > q => Ok(Some(&f.mats[m].extra[q][..])),
+                Some(_) => Err(CelError::unknown(
+                    "field (the material has no such state: plastic strain needs strength, damage needs HJC)",
+                    name,
+                )),
+                None => Ok(None),
+            }
+        };
         let src = match name {
             "density" => Src::Cell(&f.density),
             "pressure" => Src::Cell(&f.pressure),
@@ -763,8 +792,22 @@ impl Simulation {
             "velocity_x" => Src::Node(&f.velocity0[0]),
             "velocity_y" => Src::Node(&f.velocity0[1]),
             "velocity_z" => Src::Node(&f.velocity0[2]),
+            "plastic_strain" if f.mats.iter().any(|m| m.extra.len() > PLASTIC_STRAIN) => Src::Mixed(PLASTIC_STRAIN),
+            "damage" if f.mats.iter().any(|m| m.extra.len() > DAMAGE) => Src::Mixed(DAMAGE),
             _ => {
-                if let Some(m) = mat_of("volume_fraction/")? {
+                let (ep, dmg) =
+                    (extra_of("material_plastic_strain/", PLASTIC_STRAIN)?, extra_of("material_damage/", DAMAGE)?);
+                if let Some(a) = ep.or(dmg) {
+                    Src::MatCell(
+                        a,
+                        mat_of(if ep.is_some() { "material_plastic_strain/" } else { "material_damage/" })?.unwrap(),
+                    )
+                } else if let Some(m) = mat_of("material_pressure/")? {
+                    if f.mats[m].is_void() {
+                        return Err(CelError::unknown("field (void has no pressure)", name));
+                    }
+                    Src::MatPressure(m)
+                } else if let Some(m) = mat_of("volume_fraction/")? {
                     if self.materials.len() == 1 {
                         return Err(CelError::unknown("field (single-material scene has no volume fractions)", name));
                     }
@@ -782,10 +825,7 @@ impl Simulation {
                     }
                     Src::MatCell(&mf.sie, m)
                 } else {
-                    return Err(CelError::unknown(
-                        "field",
-                        format!("{name}' (known: {}", self.field_names().join(", ") + ")"),
-                    ));
+                    return Err(CelError::unknown_among("field", name, &self.field_names().join(", ")));
                 }
             }
         };
@@ -805,6 +845,24 @@ impl Simulation {
                             } else {
                                 0.0
                             }
+                        }
+                        Src::MatPressure(m) => {
+                            let mf = &f.mats[*m];
+                            if mf.vf_at(c) > 0.0 {
+                                let void_cell = f.mats.iter().any(|x| x.is_void() && x.vf_at(c) > 0.0);
+                                let (rho, e) = (mf.density[c], mf.sie[c]);
+                                crate::materials::eos_in_cell(&s.models[*m], rho, e, mf.history(c), void_cell).0
+                            } else {
+                                0.0
+                            }
+                        }
+                        Src::Mixed(q) => {
+                            let (mut w, mut v) = (0.0, 0.0);
+                            for mf in f.mats.iter().filter(|m| m.extra.len() > *q) {
+                                w += mf.vf_at(c);
+                                v += mf.vf_at(c) * mf.extra[*q][c];
+                            }
+                            if w > 0.0 { v / w } else { 0.0 }
                         }
                         Src::Sie => {
                             let (mut m, mut e) = (0.0, 0.0);

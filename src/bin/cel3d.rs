@@ -1,4 +1,5 @@
-//! `cel3d` runner: `cel3d run SCENE.toml [--out DIR] [--threads N]`.
+//! `cel3d` runner: `cel3d run SCENE.toml [--out DIR] [--threads N]`, and the HJC
+//! material-point driver `cel3d material-point --material hjc-48mpa --path hydrostatic ...`.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -32,6 +33,32 @@ enum Cmd {
         #[arg(long)]
         quiet: bool,
     },
+    /// Drive one HJC material point along a strain path (docs/MATERIALS.md); writes CSV with
+    /// strain, mu, mu_max, pressure, stresses, von Mises, flow stress, damage, plastic strains.
+    MaterialPoint {
+        /// Preset (hjc-23mpa, hjc-48mpa).
+        #[arg(long)]
+        material: String,
+        /// hydrostatic | uniaxial-strain | load-unload | triaxial.
+        #[arg(long)]
+        path: String,
+        /// Confining pressure for triaxial, Pa.
+        #[arg(long)]
+        confinement: Option<f64>,
+        /// Peak volumetric strain mu (hydrostatic, uniaxial-strain, load-unload) or axial strain
+        /// after confinement (triaxial).
+        #[arg(long)]
+        to: f64,
+        /// Steps per leg.
+        #[arg(long, default_value_t = 100)]
+        steps: usize,
+        /// Strain rate, 1/s.
+        #[arg(long, default_value_t = 1.0)]
+        rate: f64,
+        /// Output CSV file.
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -44,7 +71,60 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Cmd::MaterialPoint { material, path, confinement, to, steps, rate, out } => {
+            match material_point(&material, &path, confinement, to, steps, rate, &out) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("cel3d: error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
     }
+}
+
+fn material_point(
+    material: &str,
+    path: &str,
+    confinement: Option<f64>,
+    to: f64,
+    steps: usize,
+    rate: f64,
+    out: &std::path::Path,
+) -> Result<(), CelError> {
+    use cel3d::material_point::{PathKind, run, write_csv};
+    let m = cel3d::presets::material(material, "point")?;
+    let cel3d::materials::Model::Hjc(h) = m.model else {
+        return Err(CelError::arg("material", format!("'{material}' is not an HJC material")));
+    };
+    let kind = match (path, confinement) {
+        ("hydrostatic", None) => PathKind::Hydrostatic,
+        ("uniaxial-strain", None) => PathKind::UniaxialStrain,
+        ("load-unload", None) => PathKind::LoadUnload,
+        ("triaxial", Some(c)) => PathKind::Triaxial { confinement: c },
+        ("triaxial", None) => return Err(CelError::arg("confinement", "triaxial needs --confinement P (Pa)")),
+        (_, Some(_)) if ["hydrostatic", "uniaxial-strain", "load-unload"].contains(&path) => {
+            return Err(CelError::arg("confinement", "only the triaxial path takes a confinement"));
+        }
+        (other, _) => {
+            return Err(CelError::arg(
+                "path",
+                format!("unknown path '{other}' (known: hydrostatic, uniaxial-strain, load-unload, triaxial)"),
+            ));
+        }
+    };
+    let rows = run(h, kind, to, steps, rate)?;
+    println!("{}", cel3d::material_point::HEADER.replace(',', "\t"));
+    let show = (rows.len() / 20).max(1);
+    for r in rows.iter().filter(|r| r.step % show == 0 || r.step + 1 == rows.len()) {
+        println!(
+            "{:5}  strain_x {:+.4e}  mu {:+.4e}  P {:+.4e} Pa  sigma_vm {:.4e} Pa  D {:.4}  mu_max {:.4e}  eps_p {:.4e}",
+            r.step, r.strain_x, r.mu, r.pressure, r.von_mises, r.damage, r.mu_max, r.plastic_strain
+        );
+    }
+    write_csv(&rows, out)?;
+    eprintln!("wrote {} rows to {}", rows.len(), out.display());
+    Ok(())
 }
 
 fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool) -> Result<(), CelError> {

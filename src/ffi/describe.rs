@@ -148,7 +148,8 @@ pub unsafe extern "C" fn cel_material_add_mie_gruneisen(
 }
 
 /// Declares a material from a preset ("air", "rebar-steel", "steel-42crmo4", "copper-ofhc",
-/// "steel-4340"; docs/API.md lists their parameters and sources) under the name `name`.
+/// "steel-4340", "hjc-23mpa", "hjc-48mpa"; docs/API.md lists their parameters and sources)
+/// under the name `name`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_material_add_preset(
     sim: *mut cel_sim,
@@ -160,6 +161,64 @@ pub unsafe extern "C" fn cel_material_add_preset(
         let p = arg_str("preset", preset)?;
         let n = arg_str("name", name)?;
         add_material(s, crate::presets::material(p, n)?, id)
+    })
+}
+
+/// Number of HJC parameters (the length of the arrays of `cel_material_add_hjc`).
+pub const CEL_HJC_PARAMETERS: i32 = 20;
+
+/// Declares an HJC concrete (seed Eqs. 9-14: HJC pressure, strength and damage) from `count` =
+/// `CEL_HJC_PARAMETERS` doubles in this order (SI): density (kg/m^3), shear_modulus (Pa), A, B,
+/// C, N, fc (Pa), T (Pa), efmin, eps0 (1/s), smax, p_crush (Pa), mu_crush, p_lock (Pa), mu_lock,
+/// D1, D2, K1, K2, K3 (Pa). Ill-posed values (mu_lock <= mu_crush, p_lock <= p_crush, fc <= 0,
+/// a non-monotone dense curve, ...) are rejected with a message naming the parameter.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_material_add_hjc(
+    sim: *mut cel_sim,
+    name: *const c_char,
+    params: *const f64,
+    count: i32,
+    id: *mut i32,
+) -> i32 {
+    guard("cel_material_add_hjc", sim, |s| {
+        let n = arg_str("name", name)?;
+        let p = hjc_params(params, count)?;
+        add_material(s, Material::hjc(n, p)?, id)
+    })
+}
+
+fn hjc_count(count: i32) -> Result<()> {
+    if count == CEL_HJC_PARAMETERS {
+        return Ok(());
+    }
+    Err(CelError::new(
+        Status::ErrSize,
+        format!("argument 'count': the HJC model has {CEL_HJC_PARAMETERS} parameters, got {count}"),
+    ))
+}
+
+fn hjc_params(params: *const f64, count: i32) -> Result<crate::hjc::HjcParams> {
+    hjc_count(count)?;
+    let v = arg_array::<20>("params", params)?;
+    Ok(crate::hjc::HjcParams::from_array(v))
+}
+
+/// Copies the parameters of HJC preset `preset` ("hjc-23mpa", "hjc-48mpa") into `params`
+/// (`count` = `CEL_HJC_PARAMETERS`, the order of `cel_material_add_hjc`), so that a host can
+/// start from a preset and change a few values. Needs no simulation handle.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_hjc_preset_parameters(preset: *const c_char, params: *mut f64, count: i32) -> i32 {
+    super::guard_free("cel_hjc_preset_parameters", || {
+        let p = arg_str("preset", preset)?;
+        hjc_count(count)?;
+        out_ptr("params", params)?;
+        let crate::materials::Model::Hjc(h) = crate::presets::material(p, "preset")?.model else {
+            return Err(CelError::arg("preset", format!("'{p}' is not an HJC preset (hjc-23mpa, hjc-48mpa)")));
+        };
+        // SAFETY: the caller promises `count` writable doubles; count was checked.
+        let out = unsafe { std::slice::from_raw_parts_mut(params, CEL_HJC_PARAMETERS as usize) };
+        out.copy_from_slice(&h.p.as_array());
+        Ok(CEL_OK)
     })
 }
 

@@ -9,14 +9,16 @@ use crate::error::{CelError, Status};
 /// `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
 /// "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
 /// cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
-/// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>".
+/// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>",
+/// "material_pressure/<material>" (multi-material scenes), "plastic_strain", "material_plastic_strain/<material>"
+/// (materials with strength), "damage", "material_damage/<material>" (HJC).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_char, shape: *mut i64) -> i32 {
     guard("cel_field_shape", sim as *mut cel_sim, |s| {
         let n = arg_str("name", name)?;
         out_ptr("shape", shape)?;
         if !s.field_names().iter().any(|f| f == n) {
-            return Err(CelError::unknown("field", format!("{n}' (known: {})", s.field_names().join(", "))));
+            return Err(CelError::unknown_among("field", n, &s.field_names().join(", ")));
         }
         let c = s.cells()?;
         // SAFETY: checked non-NULL; the header says shape holds 3 int64_t.

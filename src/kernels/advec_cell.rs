@@ -214,7 +214,7 @@ pub fn update(
     let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
     let mut extra_outs: Vec<Vec<Out>> = Vec::new();
     for mf in mats.iter_mut() {
-        let MaterialFields { vf, density, sie, extra } = mf;
+        let MaterialFields { vf, density, sie, extra, .. } = mf;
         outs.push([Out::opt(vf), Out::opt(density), Out::opt(sie)]);
         extra_outs.push(extra.iter_mut().map(|v| Out::new(v)).collect());
     }

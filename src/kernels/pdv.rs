@@ -5,17 +5,19 @@
 //! de_m = -p_m dV_m / M_m - W_q / M, where W_q = sum_d q_d dV_d is the viscous work shared by
 //! mass. Summed over materials this is -(p dV + W_q) with p = sum f_m p_m, exactly the work of
 //! the nodal forces in `accelerate`: total energy is conserved to round-off. A cell that holds
-//! void transmits no tension (`materials::eos_in_cell`), and after the corrector the solids in
+//! void transmits no tension unless the material has its own tension limit (HJC;
+//! `materials::eos_in_cell`), and after the corrector the solids in
 //! it relax against the void (`relax_against_void`): a free surface is neither stretched nor
 //! squeezed by the cell it sits in.
 //!
-//! The predictor advances to the half step with the old velocities and returns the half-step
-//! pressure; the corrector recomputes that half-step pressure per material (cheaper than
-//! storing it) and advances the full step with the time-centred volume fluxes.
+//! The predictor advances to the half step with the old velocities and stores each material's
+//! half-step pressure (`MaterialFields::half_pressure`); the corrector advances the full step
+//! with the time-centred volume fluxes and exactly those pressures, so the work matches the
+//! forces whatever the kernels in between (strength: deviatoric work, HJC damage) change.
 
 use super::{face_area, face_velocity, interior_plane};
 use crate::fields::MaterialFields;
-use crate::materials::{MAX_MATERIALS, Model, eos_in_cell};
+use crate::materials::{History, MAX_MATERIALS, Model, eos_in_cell};
 use crate::mesh::Grid;
 use crate::par::{Out, for_planes};
 
@@ -44,6 +46,7 @@ fn half_pressure(
     model: &Model,
     rho: f64,
     sie: f64,
+    hist: History,
     f: f64,
     v: f64,
     dvm: f64,
@@ -51,11 +54,11 @@ fn half_pressure(
     wq: f64,
     void_cell: bool,
 ) -> f64 {
-    let (p, _) = eos_in_cell(model, rho, sie, void_cell);
+    let (p, _) = eos_in_cell(model, rho, sie, hist, void_cell);
     let mm = f * rho * v;
     let e = sie + work(p, dvm, mm, mass, wq);
     let rho_h = mm / (f * v + dvm);
-    eos_in_cell(model, rho_h, e, void_cell).0
+    eos_in_cell(model, rho_h, e, hist, void_cell).0
 }
 
 /// True if the cell holds void.
@@ -64,29 +67,44 @@ fn has_void(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool]) -> bool {
     (0..nm).any(|m| voids[m] && f[m] > 0.0)
 }
 
-/// Predictor: writes the half-step mixture pressure of the interior cells.
+/// Predictor: writes the half-step pressure of every material (kept for the corrector) and the
+/// mixture's, the pressure the forces use, for the interior cells.
 pub fn predict(
     grid: &Grid,
     dt: f64,
     models: &[Model],
-    mats: &[MaterialFields],
+    mats: &mut [MaterialFields],
     vel0: &[Vec<f64>; 3],
     q: &[Vec<f64>; 3],
     pressure: &mut [f64],
 ) {
     let p_out = Out::new(pressure);
     let nm = mats.len();
-    let voids: Vec<bool> = mats.iter().map(|m| m.is_void()).collect();
+    let mut voids = Vec::new();
+    let mut vfs: Vec<&[f64]> = Vec::new();
+    let mut dens: Vec<&[f64]> = Vec::new();
+    let mut sies: Vec<&[f64]> = Vec::new();
+    let mut hists = Vec::new();
+    let mut halves = Vec::new();
+    for mf in mats.iter_mut() {
+        let MaterialFields { vf, density, sie, extra, half_pressure } = mf;
+        voids.push(density.is_empty());
+        vfs.push(vf);
+        dens.push(density);
+        sies.push(sie);
+        hists.push(history_arrays(extra));
+        halves.push(Out::opt(half_pressure));
+    }
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let v = grid.volume(i, j, k);
             let mut f = [0.0; MAX_MATERIALS];
             let mut mass = 0.0;
-            for (m, mf) in mats.iter().enumerate() {
-                f[m] = mf.vf_at(c);
+            for m in 0..nm {
+                f[m] = if vfs[m].is_empty() { 1.0 } else { vfs[m][c] };
                 if !voids[m] {
-                    mass += f[m] * mf.density[c] * v;
+                    mass += f[m] * dens[m][c] * v;
                 }
             }
             if mass <= 0.0 {
@@ -98,13 +116,16 @@ pub fn predict(
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
             let void_cell = has_void(nm, &f, &voids);
             let mut p = 0.0;
-            for (m, mf) in mats.iter().enumerate() {
+            for m in 0..nm {
                 if voids[m] || f[m] <= 0.0 {
                     continue;
                 }
+                let hist = hists[m].map_or((0.0, 0.0), |(a, b)| (a[c], b[c]));
                 // equal volumetric strain: material m changes volume by f_m dV
-                p += f[m]
-                    * half_pressure(&models[m], mf.density[c], mf.sie[c], f[m], v, f[m] * dvt, mass, wq, void_cell);
+                let pm =
+                    half_pressure(&models[m], dens[m][c], sies[m][c], hist, f[m], v, f[m] * dvt, mass, wq, void_cell);
+                halves[m].as_ref().unwrap().set(c, pm);
+                p += f[m] * pm;
             }
             p_out.set(c, p);
         });
@@ -112,15 +133,7 @@ pub fn predict(
 }
 
 /// Corrector: advances every material's density, energy and volume fraction over the full step.
-pub fn correct(
-    grid: &Grid,
-    dt: f64,
-    models: &[Model],
-    mats: &mut [MaterialFields],
-    vel0: &[Vec<f64>; 3],
-    vol_flux: &[Vec<f64>; 3],
-    q: &[Vec<f64>; 3],
-) {
+pub fn correct(grid: &Grid, mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3], q: &[Vec<f64>; 3]) {
     let s = grid.nstride();
     let nm = mats.len();
     // Each task reads and writes only its own cells, through the write views.
@@ -128,11 +141,14 @@ pub fn correct(
     let mut sies = Vec::new();
     let mut vfs = Vec::new();
     let mut voids = Vec::new();
+    let mut halves: Vec<&[f64]> = Vec::new();
     for mf in mats.iter_mut() {
-        voids.push(mf.density.is_empty());
-        vfs.push(Out::opt(&mut mf.vf));
-        dens.push(Out::opt(&mut mf.density));
-        sies.push(Out::opt(&mut mf.sie));
+        let MaterialFields { vf, density, sie, half_pressure, .. } = mf;
+        voids.push(density.is_empty());
+        vfs.push(Out::opt(vf));
+        dens.push(Out::opt(density));
+        sies.push(Out::opt(sie));
+        halves.push(half_pressure);
     }
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
@@ -150,9 +166,6 @@ pub fn correct(
             if mass <= 0.0 {
                 return;
             }
-            let dvh = half_step_dv(grid, dt, vel0, i, j, k);
-            let dvht = dvh[0] + dvh[1] + dvh[2];
-            let wqh = q[0][c] * dvh[0] + q[1][c] * dvh[1] + q[2][c] * dvh[2];
             let dv = [
                 vol_flux[0][n + s[0]] - vol_flux[0][n],
                 vol_flux[1][n + s[1]] - vol_flux[1][n],
@@ -160,7 +173,6 @@ pub fn correct(
             ];
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
-            let void_cell = has_void(nm, &f, &voids);
             for m in 0..nm {
                 if f[m] <= 0.0 {
                     continue;
@@ -175,7 +187,7 @@ pub fn correct(
                 }
                 let (d_o, e_o) = (dens[m].as_ref().unwrap(), sies[m].as_ref().unwrap());
                 let (rho, e) = (d_o.get(c), e_o.get(c));
-                let p_half = half_pressure(&models[m], rho, e, f[m], v, f[m] * dvht, mass, wqh, void_cell);
+                let p_half = halves[m][c];
                 let mm = f[m] * rho * v;
                 e_o.set(c, e + work(p_half, dvm, mm, mass, wq));
                 d_o.set(c, mm / (f[m] * v + dvm));
@@ -184,13 +196,20 @@ pub fn correct(
     });
 }
 
-/// Free-surface relaxation: in every cell that holds void, each Mie-Grueneisen material takes
+/// The (mu_max, damage) arrays of an HJC material.
+fn history_arrays(extra: &[Vec<f64>]) -> Option<(&[f64], &[f64])> {
+    use crate::kernels::strength::{DAMAGE, MU_MAX};
+    (extra.len() > DAMAGE).then(|| (&extra[MU_MAX][..], &extra[DAMAGE][..]))
+}
+
+/// Free-surface relaxation: in every cell that holds void, each solid (Mie-Grueneisen or HJC; HJC
+/// gives up volume to void only once fully damaged) material takes
 /// (or gives back) void volume until its pressure is zero, as far as the void allows, at
 /// constant specific energy (expansion into vacuum does no work). Fractions, densities change;
 /// mass and energy do not, so conservation is untouched.
 pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3]) {
     let Some(void) = mats.iter().position(|m| m.is_void()) else { return };
-    if !models.iter().any(|m| matches!(m, Model::MieGruneisen(_))) || mats[void].vf.is_empty() {
+    if !models.iter().any(|m| matches!(m, Model::MieGruneisen(_) | Model::Hjc(_))) || mats[void].vf.is_empty() {
         return;
     }
     let s = grid.nstride();
@@ -198,11 +217,13 @@ pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFie
     let mut vfs = Vec::new();
     let mut dens = Vec::new();
     let mut sies: Vec<Option<&[f64]>> = Vec::new();
+    let mut hists = Vec::new();
     for mf in mats.iter_mut() {
-        let MaterialFields { vf, density, sie, .. } = mf;
+        let MaterialFields { vf, density, sie, extra, .. } = mf;
         vfs.push(Out::new(vf));
         dens.push(Out::opt(density));
         sies.push(if sie.is_empty() { None } else { Some(&sie[..]) });
+        hists.push(history_arrays(extra));
     }
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
@@ -221,17 +242,28 @@ pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFie
             }
             let mut v_void = fv * vc;
             for m in 0..nm {
-                let Model::MieGruneisen(mg) = &models[m] else { continue };
+                if !matches!(models[m], Model::MieGruneisen(_) | Model::Hjc(_)) {
+                    continue;
+                }
                 let f = vfs[m].get(c);
                 if f <= 0.0 {
                     continue;
                 }
                 let d = dens[m].as_ref().unwrap();
                 let (rho, e) = (d.get(c), sies[m].unwrap()[c]);
-                let rho0 = zero_pressure_density(mg, rho, e);
+                let (rho0, may_open) = match &models[m] {
+                    Model::MieGruneisen(mg) => (zero_pressure_density(mg, rho, e), true),
+                    // concrete opens void only once it has failed (D = 1: no tensile strength);
+                    // before that it carries its tension (up to T(1 - D)) like the cell's interior
+                    Model::Hjc(h) => {
+                        let (mu_max, damage) = hists[m].map_or((0.0, 0.0), |(a, b)| (a[c], b[c]));
+                        (h.zero_pressure_density(mu_max), damage >= 1.0)
+                    }
+                    _ => unreachable!(),
+                };
                 let vm = f * vc;
                 let mass = rho * vm;
-                let dv = (mass / rho0 - vm).min(v_void).max(-0.5 * vm);
+                let dv = (mass / rho0 - vm).min(v_void).max(if may_open { -0.5 * vm } else { 0.0 });
                 if dv == 0.0 {
                     continue;
                 }

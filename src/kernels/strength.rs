@@ -21,6 +21,12 @@ use crate::par::{Out, for_planes};
 pub const EXTRA: usize = 7;
 /// Index of the equivalent plastic strain among them (0..6 are s_xx, s_yy, s_zz, s_xy, s_yz, s_zx).
 pub const PLASTIC_STRAIN: usize = 6;
+/// Number of quantities of an HJC material: the 7 above plus mu_max and damage.
+pub const HJC_EXTRA: usize = 9;
+/// Index of the historical maximum volumetric strain (HJC).
+pub const MU_MAX: usize = 7;
+/// Index of the damage (HJC).
+pub const DAMAGE: usize = 8;
 /// Volume fraction below which a material carries no deviatoric stress.
 pub const VF_STRENGTH: f64 = 0.01;
 
@@ -89,8 +95,68 @@ pub fn mix(grid: &Grid, mats: &[MaterialFields], stress: &mut [Vec<f64>]) {
     });
 }
 
+/// Jaumann trial stress s + dt (2 G D' + W s - s W) from the velocity gradient `g`, kept
+/// deviatoric against round-off, and the equivalent strain rate sqrt(2/3 D':D') (1/s).
+#[inline]
+pub fn trial_stress(s: [f64; 6], g: &[[f64; 3]; 3], dt: f64, shear_modulus: f64) -> ([f64; 6], f64) {
+    let sf = full(s);
+    let tr = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
+    let mut d = [[0.0; 3]; 3];
+    let mut w = [[0.0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            d[a][b] = 0.5 * (g[a][b] + g[b][a]) - if a == b { tr } else { 0.0 };
+            w[a][b] = 0.5 * (g[a][b] - g[b][a]);
+        }
+    }
+    let mut t = [0.0; 6];
+    for (q, &(a, b)) in COMPONENTS.iter().enumerate() {
+        let mut rot = 0.0;
+        for cc in 0..3 {
+            rot += w[a][cc] * sf[cc][b] - sf[a][cc] * w[cc][b];
+        }
+        t[q] = s[q] + dt * (2.0 * shear_modulus * d[a][b] + rot);
+    }
+    let mut dd = 0.0;
+    for row in &d {
+        for v in row {
+            dd += v * v;
+        }
+    }
+    let mean = (t[0] + t[1] + t[2]) / 3.0;
+    for v in &mut t[..3] {
+        *v -= mean;
+    }
+    (t, (2.0 / 3.0 * dd).sqrt())
+}
+
+/// Von Mises equivalent stress sqrt(3 J2) of a deviator.
+#[inline]
+pub fn von_mises(t: &[f64; 6]) -> f64 {
+    let j2 = 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) + t[3] * t[3] + t[4] * t[4] + t[5] * t[5];
+    (3.0 * j2).sqrt()
+}
+
+/// Von Mises radial return of the trial deviator to the flow stress `y`: the returned stress
+/// and the equivalent plastic strain increment (sigma_eq - y) / (3 G) (0 if elastic).
+#[inline]
+pub fn radial_return(mut t: [f64; 6], y: f64, shear_modulus: f64) -> ([f64; 6], f64) {
+    let seq = von_mises(&t);
+    if seq > y {
+        let scale = if seq > 0.0 { y / seq } else { 0.0 };
+        for v in &mut t {
+            *v *= scale;
+        }
+        (t, (seq - y) / (3.0 * shear_modulus))
+    } else {
+        (t, 0.0)
+    }
+}
+
 /// Deviatoric work with the old stress, then the stress update and radial return, for every
-/// strength material in the interior cells.
+/// strength material in the interior cells. HJC materials take their flow stress from the
+/// pressure at the start of the step and their damage, and accumulate the shear part of the
+/// damage (Eq. 10).
 pub fn update(
     grid: &Grid,
     dt: f64,
@@ -105,7 +171,7 @@ pub fn update(
         }
         let model = strengths[m];
         let g_mod = model.shear_modulus();
-        let MaterialFields { vf, density, sie, extra } = mf;
+        let MaterialFields { vf, density, sie, extra, .. } = mf;
         let vf: &[f64] = vf;
         let density: &[f64] = density;
         let sie_o = Out::new(sie);
@@ -135,50 +201,51 @@ pub fn update(
                 }
                 let e = sie_o.get(c) + dt * work / density[c];
                 sie_o.set(c, e);
-                // Jaumann update
-                let tr = (g[0][0] + g[1][1] + g[2][2]) / 3.0;
-                let mut d = [[0.0; 3]; 3];
-                let mut w = [[0.0; 3]; 3];
-                for a in 0..3 {
-                    for b in 0..3 {
-                        d[a][b] = 0.5 * (g[a][b] + g[b][a]) - if a == b { tr } else { 0.0 };
-                        w[a][b] = 0.5 * (g[a][b] - g[b][a]);
-                    }
-                }
-                let mut t = [0.0; 6];
-                let mut dd = 0.0;
-                for (q, &(a, b)) in COMPONENTS.iter().enumerate() {
-                    let mut rot = 0.0;
-                    for cc in 0..3 {
-                        rot += w[a][cc] * sf[cc][b] - sf[a][cc] * w[cc][b];
-                    }
-                    t[q] = s[q] + dt * (2.0 * g_mod * d[a][b] + rot);
-                }
-                for a in 0..3 {
-                    for b in 0..3 {
-                        dd += d[a][b] * d[a][b];
-                    }
-                }
-                // keep the trial stress deviatoric against round-off
-                let mean = (t[0] + t[1] + t[2]) / 3.0;
-                for v in &mut t[..3] {
-                    *v -= mean;
-                }
-                let j2 = 0.5 * (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]) + t[3] * t[3] + t[4] * t[4] + t[5] * t[5];
-                let seq = (3.0 * j2).sqrt();
+                let (trial, rate) = trial_stress(s, &g, dt, g_mod);
                 let ep = ex[PLASTIC_STRAIN].get(c);
-                let rate = (2.0 / 3.0 * dd).sqrt();
-                let y = model.yield_stress(ep, rate, e);
-                if seq > y {
-                    let scale = if seq > 0.0 { y / seq } else { 0.0 };
-                    for v in &mut t {
-                        *v *= scale;
-                    }
-                    ex[PLASTIC_STRAIN].set(c, ep + (seq - y) / (3.0 * g_mod));
+                let (t, dep) = if let Strength::Hjc(h) = &model {
+                    let damage = ex[DAMAGE].get(c);
+                    let p = h.eos(density[c], ex[MU_MAX].get(c), damage).0;
+                    let (t, dep) = radial_return(trial, h.yield_stress(p, damage, rate), g_mod);
+                    ex[DAMAGE].set(c, h.damage_after(damage, dep, 0.0, p));
+                    (t, dep)
+                } else {
+                    radial_return(trial, model.yield_stress(ep, rate, e), g_mod)
+                };
+                if dep > 0.0 {
+                    ex[PLASTIC_STRAIN].set(c, ep + dep);
                 }
                 for (q, o) in ex[..6].iter().enumerate() {
                     o.set(c, t[q]);
                 }
+            });
+        });
+    }
+}
+
+/// Records compaction after the Lagrangian volume change (HJC materials): mu_max grows to the
+/// current volumetric strain and the volumetric part of the damage accumulates (Eq. 10), with
+/// `Hjc::compact`.
+pub fn compaction(grid: &Grid, strengths: &[Strength], mats: &mut [MaterialFields]) {
+    for (m, mf) in mats.iter_mut().enumerate() {
+        let Strength::Hjc(h) = strengths[m] else { continue };
+        let MaterialFields { vf, density, extra, .. } = mf;
+        let vf: &[f64] = vf;
+        let density: &[f64] = density;
+        let (mu_o, d_o) = {
+            let (lo, hi) = extra.split_at_mut(DAMAGE);
+            (Out::new(&mut lo[MU_MAX]), Out::new(&mut hi[0]))
+        };
+        for_planes(grid.irange(2), |k| {
+            interior_plane(grid, k, |i, j, k| {
+                let c = grid.c(i, j, k);
+                if (if vf.is_empty() { 1.0 } else { vf[c] }) <= 0.0 {
+                    return;
+                }
+                let mu = density[c] / h.p.density - 1.0;
+                let (mm, d) = h.compact(mu, mu_o.get(c), d_o.get(c));
+                mu_o.set(c, mm);
+                d_o.set(c, d);
             });
         });
     }
