@@ -108,6 +108,19 @@ int main(void) {
   hjc[6] = saved;
   expect("hjc valid", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_OK, NULL);
   expect("strength on hjc", cel_material_set_elastic_plastic(sim, conc, 80e9, 400e6), CEL_ERR_ARG, "HJC");
+  /* rigid projectile */
+  double tip[3] = {0, 0, 0}, ax[3] = {0, 0, 1}, vel[3] = {0, 0, 300};
+  expect("projectile friction before set", cel_projectile_set_friction(sim, 0.1), CEL_ERR_WRONG_STATE, "cel_projectile_set");
+  expect("projectile NULL nose", cel_projectile_set(sim, NULL, 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_NULL, "nose");
+  expect("projectile unknown nose", cel_projectile_set(sim, "conical", 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_UNKNOWN, "conical");
+  expect("projectile negative mass", cel_projectile_set(sim, "ogive", 3.0, 0.0762, 0.53, -1.0, tip, ax, vel), CEL_ERR_ARG, "mass");
+  expect("projectile CRH below 1/2", cel_projectile_set(sim, "ogive", 0.3, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_ARG, "crh");
+  expect("projectile shorter than nose", cel_projectile_set(sim, "ogive", 3.0, 0.0762, 0.05, 13.0, tip, ax, vel), CEL_ERR_ARG, "length");
+  expect("projectile zero axis", cel_projectile_set(sim, "ogive", 3.0, 0.0762, 0.53, 13.0, tip, v3, vel), CEL_ERR_ARG, "axis");
+  expect("projectile NULL velocity", cel_projectile_set(sim, "ogive", 3.0, 0.0762, 0.53, 13.0, tip, ax, NULL), CEL_ERR_NULL, "velocity");
+  cel_projectile_state pst;
+  pst.struct_size = sizeof pst;
+  expect("projectile state before initialize", cel_projectile_get_state(sim, &pst), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
   expect("boundary wall ok", cel_boundary_set(sim, 2, 0, "wall"), CEL_OK, NULL);
 
   /* regions */

@@ -37,6 +37,24 @@ module cel3d
      real(c_double) :: dt = 0
   end type cel_summary
 
+  ! Projectile readout (cel_projectile_get_state); status 0 flying, 1 stopped, 2 exited, 3 left.
+  type, bind(C) :: cel_projectile_state
+     integer(c_int64_t) :: struct_size = 192
+     integer(c_int64_t) :: status = 0
+     real(c_double) :: time = 0
+     real(c_double) :: tip(3) = 0
+     real(c_double) :: axis(3) = 0
+     real(c_double) :: velocity(3) = 0
+     real(c_double) :: angular_velocity(3) = 0
+     real(c_double) :: force(3) = 0
+     real(c_double) :: deceleration = 0
+     real(c_double) :: deceleration_filtered = 0
+     real(c_double) :: depth = 0
+     real(c_double) :: depth_max = 0
+     real(c_double) :: residual_velocity = 0
+     real(c_double) :: end_time = 0
+  end type cel_projectile_state
+
   interface
      function cel_version() bind(C, name="cel_version") result(v)
        import :: c_int32_t
@@ -191,6 +209,40 @@ module cel3d
        character(kind=c_char), dimension(*), intent(in) :: preset
        real(c_double), dimension(*), intent(out) :: params
        integer(c_int32_t), value :: count
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_projectile_set(sim, nose, crh, diameter, length, mass, tip, axis, velocity) &
+          bind(C, name="cel_projectile_set") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: nose
+       real(c_double), value :: crh, diameter, length, mass
+       real(c_double), intent(in) :: tip(3), axis(3), velocity(3)
+       integer(c_int32_t) :: st
+     end function
+     function cel_projectile_set_angular_velocity(sim, omega) bind(C, name="cel_projectile_set_angular_velocity") &
+          result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), intent(in) :: omega(3)
+       integer(c_int32_t) :: st
+     end function
+     function cel_projectile_set_inertia(sim, axial, transverse) bind(C, name="cel_projectile_set_inertia") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), value :: axial, transverse
+       integer(c_int32_t) :: st
+     end function
+     function cel_projectile_set_friction(sim, mu) bind(C, name="cel_projectile_set_friction") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), value :: mu
+       integer(c_int32_t) :: st
+     end function
+     function cel_projectile_get_state(sim, out) bind(C, name="cel_projectile_get_state") result(st)
+       import :: c_ptr, c_int32_t, cel_projectile_state
+       type(c_ptr), value :: sim
+       type(cel_projectile_state), intent(inout) :: out
        integer(c_int32_t) :: st
      end function
      function c_cel_material_add_preset(sim, preset, name, id) bind(C, name="cel_material_add_preset") result(st)
@@ -441,6 +493,15 @@ contains
     integer(c_int32_t), intent(out) :: id
     integer(c_int32_t) :: st
     st = c_cel_material_add_preset(sim, trim(preset) // c_null_char, trim(name) // c_null_char, id)
+  end function
+
+  ! Rigid projectile: nose "ogive" | "hemisphere" | "flat", SI units (cel3d.h).
+  function cel_projectile_set(sim, nose, crh, diameter, length, mass, tip, axis, velocity) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: nose
+    real(c_double), intent(in) :: crh, diameter, length, mass, tip(3), axis(3), velocity(3)
+    integer(c_int32_t) :: st
+    st = c_cel_projectile_set(sim, trim(nose) // c_null_char, crh, diameter, length, mass, tip, axis, velocity)
   end function
 
   ! HJC concrete from params(CEL_HJC_PARAMETERS), in the order of cel3d.h (SI).

@@ -96,13 +96,13 @@ typedef struct {
   int64_t cycle;
   // Mass, kg.
   double mass;
-  // Momentum, kg m/s.
+  // Momentum of the target plus the rigid projectile's domain share, kg m/s.
   double momentum[3];
   // Internal energy, J.
   double internal_energy;
-  // Kinetic energy, J.
+  // Kinetic energy of the target, J.
   double kinetic_energy;
-  // Internal + kinetic energy, J.
+  // Internal + kinetic energy, plus the projectile's kinetic energy (domain share), J.
   double total_energy;
   // (mass - initial mass) / initial mass.
   double mass_error;
@@ -111,6 +111,38 @@ typedef struct {
   // Last time step, s.
   double dt;
 } cel_summary;
+
+// Readout of the projectile. Set `struct_size = sizeof(cel_projectile_state)` before the call.
+typedef struct {
+  // `sizeof(cel_projectile_state)` as compiled by the caller (in).
+  int64_t struct_size;
+  // 0 flying, 1 stopped in the target, 2 exited the target (perforation), 3 left the domain.
+  int64_t status;
+  // Simulated time, s.
+  double time;
+  // Nose tip, m.
+  double tip[3];
+  // Unit axis (tail to tip).
+  double axis[3];
+  // Velocity of the centre of mass, m/s.
+  double velocity[3];
+  // Angular velocity, rad/s.
+  double angular_velocity[3];
+  // Force on the whole body in the last step, N.
+  double force[3];
+  // Deceleration along the initial line of flight in the last step, m/s^2 (raw).
+  double deceleration;
+  // The same through the low-pass filter (docs/OUTPUT.md), m/s^2.
+  double deceleration_filtered;
+  // Nose-tip depth below the target face along the initial line of flight, m.
+  double depth;
+  // Deepest depth so far (the depth of penetration once stopped), m.
+  double depth_max;
+  // Forward velocity when it exited or left (0 when stopped, NaN while flying), m/s.
+  double residual_velocity;
+  // Time it stopped, exited or left, s (NaN while flying).
+  double end_time;
+} cel_projectile_state;
 
 // Creation options. Set `struct_size = sizeof(cel_config)` so the struct can grow; fields
 // beyond the size the caller passes take their defaults. Pass NULL for all defaults.
@@ -323,6 +355,37 @@ int32_t cel_sim_summary(const cel_sim *sim, cel_summary *out);
 // that ParaView opens, `history.csv` and `summary.json`. Every file is written to a
 // temporary name and renamed, so a crash never leaves a half-written file.
 int32_t cel_output_write(cel_sim *sim, const char *dir);
+
+// Declares the rigid projectile: nose `"ogive"` (caliber-radius-head `crh`, nose length
+// d sqrt(crh - 1/4)), `"hemisphere"` or `"flat"` (`crh` ignored); shank diameter (m), total
+// length (m), mass (kg); nose tip position `tip[3]` (m), unit-or-not axis `axis[3]` (tail to
+// tip), velocity `velocity[3]` (m/s) of the centre of mass. Inertia from the geometry scaled to
+// the mass (`cel_projectile_set_inertia` overrides), frictionless (`cel_projectile_set_friction`),
+// no spin (`cel_projectile_set_angular_velocity`). Replaces an earlier declaration. The scene
+// needs a void material: the projectile's volume is void to the target.
+int32_t cel_projectile_set(cel_sim *sim,
+                           const char *nose,
+                           double crh,
+                           double diameter,
+                           double length,
+                           double mass,
+                           const double *tip,
+                           const double *axis,
+                           const double *velocity);
+
+// Sets the projectile's angular velocity (rad/s, world frame) at the start.
+int32_t cel_projectile_set_angular_velocity(cel_sim *sim, const double *omega);
+
+// Sets the principal moments of inertia about the centre of mass (kg m^2): about the axis and
+// about a transverse axis (instead of the geometry scaled to the mass).
+int32_t cel_projectile_set_inertia(cel_sim *sim, double axial, double transverse);
+
+// Sets the Coulomb friction coefficient between projectile and target (>= 0; default 0).
+int32_t cel_projectile_set_friction(cel_sim *sim, double mu);
+
+// Fills `*out` with the projectile's state (running state). Only the first `out->struct_size`
+// bytes are written.
+int32_t cel_projectile_get_state(const cel_sim *sim, cel_projectile_state *out);
 
 // Creates a simulation handle in the *describing* state and stores it in `*out_sim`.
 // `config` may be NULL. On failure `*out_sim` is set to NULL and the message is in

@@ -14,12 +14,14 @@ use crate::fields::Fields;
 use crate::kernels::halo::{self, Boundaries, CELL, NODE, face};
 use crate::kernels::summary::Totals;
 use crate::kernels::viscosity::ViscosityCoefficients;
-use crate::kernels::{accelerate, advec_cell, advec_mom, calc_dt, eos, flux_calc, pdv, strength, summary, viscosity};
+use crate::kernels::{
+    accelerate, advec_cell, advec_mom, calc_dt, couple, eos, flux_calc, pdv, strength, summary, viscosity,
+};
 use crate::materials::{Material, Model};
 use crate::mesh::Grid;
 
 /// Kernel names, in the order of the timer table.
-pub const KERNELS: [&str; 10] = [
+pub const KERNELS: [&str; 11] = [
     "eos",
     "viscosity",
     "calc_dt",
@@ -30,6 +32,7 @@ pub const KERNELS: [&str; 10] = [
     "advec_mom",
     "halo+check",
     "strength",
+    "projectile",
 ];
 
 /// Numerical controls of the run.
@@ -96,7 +99,7 @@ pub struct Solver {
     /// Totals at initialisation.
     pub initial: Totals,
     /// Seconds spent per kernel (see [`KERNELS`]).
-    pub timers: [f64; 10],
+    pub timers: [f64; 11],
     /// Lowest specific internal energy accepted per material by the health check, J/kg.
     pub sie_floor: Vec<f64>,
     /// Total energy the kinetic-energy fix could not balance (J, summed over the run; positive
@@ -104,6 +107,8 @@ pub struct Solver {
     /// for it, minus the loss returned to dust-only cells. With closed boundaries, total energy
     /// minus this is conserved to round-off.
     pub energy_unbalanced: f64,
+    /// The rigid projectile, if the scene has one.
+    pub projectile: Option<crate::projectile::Coupled>,
 }
 
 macro_rules! timed {
@@ -151,11 +156,13 @@ impl Solver {
     /// Mixture density/pressure/sound speed of the interior, ghosts refreshed.
     pub fn update_eos(&mut self) {
         let f = &mut self.fields;
+        let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
         eos::update(
             &self.grid,
             &self.models,
             &self.shear,
             &f.mats,
+            occ,
             &mut f.density,
             &mut f.pressure,
             &mut f.sound_speed,
@@ -221,6 +228,9 @@ impl Solver {
         if self.has_mass() {
             self.lagrange(dt);
             self.remap();
+            if self.projectile.is_some() {
+                timed!(self, 10, self.move_projectile(dt));
+            }
             timed!(self, 8, self.check(dt))?;
         }
         std::mem::swap(&mut self.fields.velocity0, &mut self.fields.velocity1);
@@ -237,7 +247,8 @@ impl Solver {
         let (g, bc) = (&self.grid, &self.bc);
         let f = &mut self.fields;
         timed!(self, 3, {
-            pdv::predict(g, dt, &self.models, &mut f.mats, &f.velocity0, &f.viscosity, &mut f.pressure);
+            let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+            pdv::predict(g, dt, &self.models, &mut f.mats, occ, &f.velocity0, &f.viscosity, &mut f.pressure);
             halo::fill(g, &mut f.pressure, CELL, halo::EVEN, bc);
         });
         timed!(self, 4, {
@@ -256,6 +267,32 @@ impl Solver {
                 halo::fill(g, a, NODE, halo::odd(d), bc);
             }
         });
+        if let Some(pc) = &mut self.projectile {
+            timed!(self, 10, {
+                let rho_ref = self
+                    .models
+                    .iter()
+                    .map(|m| match m {
+                        Model::MieGruneisen(mg) => mg.rho0,
+                        Model::Hjc(h) => h.p.density,
+                        _ => 0.0,
+                    })
+                    .fold(0.0, f64::max);
+                pc.last = couple::constrain(
+                    g,
+                    &pc.body,
+                    &pc.block,
+                    pc.mirror,
+                    rho_ref,
+                    &f.density,
+                    &mut f.velocity1,
+                    &mut f.mats,
+                );
+                for (d, a) in f.velocity1.iter_mut().enumerate() {
+                    halo::fill(g, a, NODE, halo::odd(d), bc);
+                }
+            });
+        }
         timed!(self, 5, flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux));
         // The strength kernel works on the start-of-step state (its deviatoric work uses the
         // start-of-step material volume, as the stress forces do); the corrector then uses the
@@ -264,8 +301,10 @@ impl Solver {
             timed!(self, 9, strength::update(g, dt, &self.strengths, &mut f.mats, &f.velocity0, &f.velocity1));
         }
         timed!(self, 3, {
-            pdv::correct(g, &mut f.mats, &f.volume_flux, &f.viscosity);
-            pdv::relax_against_void(g, &self.models, &mut f.mats, &f.volume_flux);
+            let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+            pdv::correct(g, &mut f.mats, occ, &f.volume_flux, &f.viscosity);
+            let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+            pdv::relax_against_void(g, &self.models, &mut f.mats, occ, &f.volume_flux);
         });
         if self.strengths.iter().any(|s| matches!(s, crate::materials::Strength::Hjc(_))) {
             timed!(self, 9, strength::compaction(g, &self.strengths, &mut f.mats));
@@ -333,6 +372,39 @@ impl Solver {
             remaining[dir] = false;
         }
         self.halo_velocity(true);
+    }
+
+    /// Applies the step's exchange to the projectile, moves it, recomputes its occupancy and
+    /// keeps the target out of its new volume.
+    fn move_projectile(&mut self, dt: f64) {
+        let pc = self.projectile.as_mut().unwrap();
+        let (v0, w0) = (pc.body.state.velocity, pc.body.state.omega);
+        pc.velocity_before = v0;
+        pc.body.apply_impulse(pc.last.impulse, pc.last.angular);
+        pc.force = [pc.last.impulse[0] / dt, pc.last.impulse[1] / dt, pc.last.impulse[2] / dt];
+        pc.dissipated += pc.last.dissipated;
+        let s = pc.body.state;
+        let mid = |a: [f64; 3], b: [f64; 3]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
+        pc.body.advance(dt, mid(v0, s.velocity), mid(w0, s.omega));
+        let before = pc.block.clone();
+        pc.block = couple::block(&self.grid, &pc.body);
+        let g = &self.grid;
+        couple::occupancy(g, &pc.body, pc.samples, &before, &pc.block, &mut pc.fraction);
+        let (moved, left, work) =
+            couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats);
+        pc.displaced += moved;
+        pc.exclusion_work += work;
+        pc.embedded = left;
+        pc.embedded_max = pc.embedded_max.max(left);
+        let (lo, hi) = pc.body.bounds();
+        let g = &self.grid;
+        let inside = (0..3).all(|d| {
+            let (a, b) = (g.nodes[d][crate::mesh::GHOST], g.nodes[d][crate::mesh::GHOST + g.cells[d]]);
+            // a mirror plane cuts the body by design
+            (pc.mirror[d] || lo[d] >= a) && hi[d] <= b
+        });
+        let time = self.time + dt;
+        pc.flight.update(&pc.body, v0, dt, time, inside);
     }
 
     /// Health check after a step: NaN/Inf, negative density or energy beyond round-off, volume
@@ -457,8 +529,33 @@ impl Solver {
         Ok(())
     }
 
-    /// Conserved totals now.
+    /// The projectile's history columns for totals `t` (None without a projectile).
+    pub fn projectile_row(&self, t: &Totals) -> Option<crate::io::ProjectileRow> {
+        let pc = self.projectile.as_ref()?;
+        let b = &pc.body;
+        let m = t.total_momentum();
+        let dir = pc.flight.dir;
+        Some(crate::io::ProjectileRow {
+            tip: b.tip(),
+            velocity: b.state.velocity,
+            deceleration: pc.flight.deceleration,
+            deceleration_filtered: pc.flight.filtered,
+            depth: pc.flight.depth(b),
+            force: pc.force,
+            kinetic_energy: b.kinetic_energy(),
+            total_momentum: m[0] * dir[0] + m[1] * dir[1] + m[2] * dir[2],
+        })
+    }
+
+    /// Conserved totals now (the projectile's domain share included).
     pub fn totals(&self) -> Totals {
-        summary::totals(&self.grid, &self.fields.mats, &self.fields.velocity0)
+        let mut t = summary::totals(&self.grid, &self.fields.mats, &self.fields.velocity0);
+        if let Some(pc) = &self.projectile {
+            let v = pc.body.state.velocity;
+            let m = pc.body.geometry.mass * pc.share;
+            t.projectile_momentum = [m * v[0], m * v[1], m * v[2]];
+            t.projectile_kinetic_energy = pc.share * pc.body.kinetic_energy();
+        }
+        t
     }
 }

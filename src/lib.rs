@@ -15,6 +15,7 @@ pub mod materials;
 pub mod mesh;
 pub mod par;
 pub mod presets;
+pub mod projectile;
 pub mod regions;
 pub mod scene;
 pub mod sim;

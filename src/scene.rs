@@ -32,11 +32,41 @@ struct SceneFile {
     run: RunSpecFile,
     #[serde(default)]
     output: OutputSpecFile,
+    #[serde(default)]
+    projectile: Option<ProjectileSpecFile>,
+}
+
+/// `[projectile]`: a rigid projectile (docs/SCENES.md).
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct ProjectileSpecFile {
+    /// "ogive" (needs crh), "hemisphere" or "flat".
+    nose: String,
+    crh: Option<f64>,
+    diameter: f64,
+    length: f64,
+    mass: f64,
+    /// Nose tip position, m.
+    tip: [f64; 3],
+    /// Axis direction (tail to tip); default along the velocity.
+    axis: Option<[f64; 3]>,
+    velocity: [f64; 3],
+    #[serde(default)]
+    angular_velocity: Option<[f64; 3]>,
+    /// Axial and transverse moments of inertia about the centre of mass, kg m^2.
+    inertia: Option<[f64; 2]>,
+    #[serde(default)]
+    friction: Option<f64>,
+    samples: Option<usize>,
+    filter_hz: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
 #[serde(deny_unknown_fields)]
 struct GridSpec {
+    /// Reference (finest) cell size of the scene, m: `cel3d run --cell H` scales every cell
+    /// size of the grid by H / cell.
+    cell: Option<f64>,
     x: AxisSpec,
     y: AxisSpec,
     z: AxisSpec,
@@ -185,17 +215,48 @@ pub fn load(path: &Path) -> Result<(Simulation, RunSpec)> {
 
 /// Parses scene text; `path` is used in messages.
 pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
+    parse_scaled(text, path, None)
+}
+
+/// Loads a scene with its grid rescaled to the reference cell size `cell` (m; the scene's
+/// `grid.cell` must be set): uniform axes get round(cells * grid.cell / cell) cells, graded
+/// segments have their sizes multiplied by cell / grid.cell.
+pub fn load_scaled(path: &Path, cell: Option<f64>) -> Result<(Simulation, RunSpec)> {
+    let text = std::fs::read_to_string(path).map_err(|e| CelError::io(path, e))?;
+    parse_scaled(&text, path, cell)
+}
+
+/// See [`load_scaled`].
+pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simulation, RunSpec)> {
     let f: SceneFile = toml::from_str(text).map_err(|e| scene_err(path, e))?;
     let ctx = |what: String| move |e: CelError| scene_err(path, format!("{what}: {}", e.message));
     let mut sim = Simulation::new();
+    let factor = match (cell, f.grid.cell) {
+        (None, _) => 1.0,
+        (Some(h), Some(h0)) if h.is_finite() && h > 0.0 && h0.is_finite() && h0 > 0.0 => h / h0,
+        (Some(h), Some(_)) => return Err(scene_err(path, format!("--cell must be finite and > 0, got {h}"))),
+        (Some(_), None) => {
+            return Err(scene_err(path, "the scene has no grid.cell (reference cell size) to rescale"));
+        }
+    };
     for (d, (name, a)) in [("x", &f.grid.x), ("y", &f.grid.y), ("z", &f.grid.z)].into_iter().enumerate() {
         let axis = match (a.lo, a.hi, a.cells, &a.segments, &a.nodes) {
-            (Some(lo), Some(hi), Some(n), None, None) => Axis::uniform(lo, hi, n),
+            (Some(lo), Some(hi), Some(n), None, None) => {
+                Axis::uniform(lo, hi, ((n as f64 / factor).round() as usize).max(1))
+            }
             (None, None, None, Some(s), None) => Axis::graded(
                 &s.iter()
-                    .map(|v| GradedSegment { start: v[0], end: v[1], size_start: v[2], size_end: v[3] })
+                    .map(|v| GradedSegment {
+                        start: v[0],
+                        end: v[1],
+                        size_start: v[2] * factor,
+                        size_end: v[3] * factor,
+                    })
                     .collect::<Vec<_>>(),
             ),
+            (None, None, None, None, Some(_)) if factor != 1.0 => {
+                Err(CelError::arg("nodes", "an axis given by its nodes cannot be rescaled with --cell"))
+            }
             (None, None, None, None, Some(n)) => {
                 if n.len() < 2 || n.windows(2).any(|w| !(w[1] > w[0]) || !w[0].is_finite() || !w[1].is_finite()) {
                     Err(CelError::arg("nodes", "need at least 2 finite, strictly increasing coordinates"))
@@ -340,6 +401,43 @@ pub fn parse(text: &str, path: &Path) -> Result<(Simulation, RunSpec)> {
     }
     if let Some(t) = f.run.threads {
         sim.threads = t;
+    }
+    if let Some(p) = &f.projectile {
+        let ctx_p = |e: CelError| scene_err(path, format!("projectile: {}", e.message));
+        let nose = match (p.nose.as_str(), p.crh) {
+            ("ogive", Some(crh)) => crate::projectile::Nose::Ogive { crh },
+            ("ogive", None) => return Err(scene_err(path, "projectile: an ogive nose needs crh")),
+            ("hemisphere", _) => crate::projectile::Nose::Hemisphere,
+            ("flat", _) => crate::projectile::Nose::Flat,
+            (other, _) => {
+                return Err(scene_err(path, format!("projectile: unknown nose '{other}' (ogive, hemisphere, flat)")));
+            }
+        };
+        let geometry = crate::projectile::Geometry { diameter: p.diameter, length: p.length, nose, mass: p.mass };
+        let body = crate::projectile::Projectile::new(
+            geometry,
+            p.tip,
+            p.axis.unwrap_or(p.velocity),
+            p.velocity,
+            p.angular_velocity.unwrap_or([0.0; 3]),
+            p.inertia.map(|i| (i[0], i[1])),
+            p.friction.unwrap_or(0.0),
+        )
+        .map_err(ctx_p)?;
+        sim.set_projectile(body).map_err(ctx_p)?;
+        let spec = sim.projectile.as_mut().unwrap();
+        if let Some(n) = p.samples {
+            if !(1..=16).contains(&n) {
+                return Err(scene_err(path, format!("projectile.samples must be in 1..=16, got {n}")));
+            }
+            spec.samples = n;
+        }
+        if let Some(fh) = p.filter_hz {
+            if !(fh.is_finite() && fh > 0.0) {
+                return Err(scene_err(path, format!("projectile.filter_hz must be > 0, got {fh}")));
+            }
+            spec.filter_hz = fh;
+        }
     }
     if !(f.run.end_time.is_finite() && f.run.end_time > 0.0) {
         return Err(scene_err(path, format!("run.end_time must be finite and > 0, got {}", f.run.end_time)));

@@ -111,6 +111,19 @@ pub struct Simulation {
     pub outputs: Vec<OutputRecord>,
     /// Wall seconds spent stepping.
     pub wall_seconds: f64,
+    /// The rigid projectile, if declared (`cel_projectile_set_*`, scene `[projectile]`).
+    pub projectile: Option<ProjectileSpec>,
+}
+
+/// A declared rigid projectile.
+#[derive(Clone, Debug)]
+pub struct ProjectileSpec {
+    /// The body in its initial state.
+    pub body: crate::projectile::Projectile,
+    /// Sub-cell samples per axis for its occupancy (default 6).
+    pub samples: usize,
+    /// Cut-off of the deceleration filter, Hz (default 10 kHz).
+    pub filter_hz: f64,
 }
 
 impl Default for Simulation {
@@ -142,6 +155,7 @@ impl Simulation {
             history: Vec::new(),
             outputs: Vec::new(),
             wall_seconds: 0.0,
+            projectile: None,
         }
     }
 
@@ -216,6 +230,22 @@ impl Simulation {
         let m = self.materials.get(material).ok_or_else(|| CelError::unknown("material id", material))?.clone();
         self.materials[material] = m.with_strength(s)?;
         Ok(())
+    }
+
+    /// Declares the rigid projectile (replacing any earlier one).
+    pub fn set_projectile(&mut self, body: crate::projectile::Projectile) -> Result<()> {
+        self.need(Phase::Describing, "cel_projectile_set")?;
+        let (samples, filter_hz) = self.projectile.as_ref().map_or((6, 1.0e4), |p| (p.samples, p.filter_hz));
+        self.projectile = Some(ProjectileSpec { body, samples, filter_hz });
+        Ok(())
+    }
+
+    /// The declared projectile, for its setters.
+    pub fn projectile_mut(&mut self, call: &str) -> Result<&mut ProjectileSpec> {
+        self.need(Phase::Describing, call)?;
+        self.projectile
+            .as_mut()
+            .ok_or_else(|| CelError::state(format!("{call}: no projectile declared (cel_projectile_set)")))
     }
 
     /// Material id by name.
@@ -410,8 +440,10 @@ impl Simulation {
             .zip(&models)
             .map(|(mf, model)| match model {
                 Model::MieGruneisen(mg) => -mg.c0 * mg.c0,
-                // HJC pressure does not depend on energy; flag only an absurd value
-                Model::Hjc(h) => -h.k_elastic / h.p.density,
+                // The HJC pressure does not depend on internal energy: its energy is bookkeeping
+                // of the work done, which the remap's mixing of compaction histories can drive
+                // below zero without any effect on the motion; only NaN/Inf is an instability.
+                Model::Hjc(_) => f64::NEG_INFINITY,
                 _ => -1e-9 * mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max) - 1e-300,
             })
             .collect();
@@ -430,10 +462,27 @@ impl Simulation {
             dt_last: 0.0,
             dt_first: 0.0,
             initial: Totals::default(),
-            timers: [0.0; 10],
+            timers: [0.0; 11],
             sie_floor,
             energy_unbalanced: 0.0,
+            projectile: None,
         };
+        if let Some(ps) = &self.projectile {
+            let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
+                CelError::state(
+                    "cel_sim_initialize: a projectile needs a void material (its volume is void to the target)",
+                )
+            })?;
+            let mut pc = crate::projectile::Coupled::new(ps.body.clone(), &solver.grid, &solver.bc, void, ps.samples)?;
+            let (g, mats) = (&solver.grid, &mut solver.fields.mats);
+            crate::kernels::couple::carve(g, &pc.block, &pc.fraction, void, mats);
+            let mut flight = crate::projectile::Flight::new(&pc.body, f64::INFINITY, f64::INFINITY, ps.filter_hz);
+            let (face, rear) = crate::kernels::couple::faces_along(g, mats, void, flight.tip0, flight.dir);
+            flight.face = face;
+            flight.rear = rear;
+            pc.flight = flight;
+            solver.projectile = Some(pc);
+        }
         pool.install(|| {
             solver.update_eos();
             solver.initial = solver.totals();
@@ -445,6 +494,8 @@ impl Simulation {
             mass: solver.initial.mass,
             kinetic_energy: solver.initial.kinetic_energy,
             internal_energy: solver.initial.internal_energy,
+            total_energy: solver.initial.total_energy(),
+            projectile: solver.projectile_row(&solver.initial),
         });
         self.solver = Some(solver);
         self.pool = Some(pool);
@@ -642,6 +693,8 @@ impl Simulation {
                     mass: t.mass,
                     kinetic_energy: t.kinetic_energy,
                     internal_energy: t.internal_energy,
+                    total_energy: t.total_energy(),
+                    projectile: solver.projectile_row(&t),
                 })
             } else {
                 None
@@ -954,6 +1007,39 @@ impl Simulation {
             "energy_unbalanced_by_remap_J": s.energy_unbalanced,
             "kernel_time_share": shares,
         });
+        let mut v = v;
+        if let Some(pc) = &s.projectile {
+            let f = &pc.flight;
+            let num = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };
+            let status = ["flying", "stopped", "exited", "left_domain"][f.status as usize];
+            let ke0 = {
+                let mut b = pc.body.clone();
+                b.state = b.initial;
+                b.kinetic_energy()
+            };
+            v["projectile"] = serde_json::json!({
+                "status": status,
+                "depth_of_penetration_m": f.depth_max,
+                "depth_now_m": f.depth(&pc.body),
+                "residual_velocity_m_s": num(f.residual_velocity),
+                "time_to_stop_s": num(if f.status == crate::projectile::Status::Stopped { f.stop_time } else { f64::NAN }),
+                "exit_time_s": num(f.exit_time),
+                "velocity_m_s": pc.body.state.velocity,
+                "tip_m": pc.body.tip(),
+                "axis": pc.body.state.axis,
+                "target_face_distance_m": num(f.face),
+                "target_rear_distance_m": num(f.rear),
+                "kinetic_energy_J": pc.body.kinetic_energy(),
+                "initial_kinetic_energy_J": ke0,
+                "constraint_dissipation_J": pc.dissipated / pc.share,
+                "target_volume_displaced_m3": pc.displaced / pc.share,
+                "exclusion_work_J": pc.exclusion_work / pc.share,
+                "max_target_volume_inside_m3": pc.embedded_max / pc.share,
+                "projectile_volume_m3": pc.body.geometry.volume(),
+                "momentum_total_kg_m_s": t.total_momentum(),
+                "domain_share": pc.share,
+            });
+        }
         Ok(serde_json::to_string_pretty(&v).unwrap() + "\n")
     }
 }

@@ -32,6 +32,9 @@ enum Cmd {
         /// No progress bar or progress lines.
         #[arg(long)]
         quiet: bool,
+        /// Reference cell size, m: rescales the scene's grid (needs grid.cell in the scene).
+        #[arg(long)]
+        cell: Option<f64>,
     },
     /// Drive one HJC material point along a strain path (docs/MATERIALS.md); writes CSV with
     /// strain, mu, mu_max, pressure, stresses, von Mises, flow stress, damage, plastic strains.
@@ -64,7 +67,7 @@ enum Cmd {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Run { scene, out, threads, quiet } => match run(scene, out, threads, quiet) {
+        Cmd::Run { scene, out, threads, quiet, cell } => match run(scene, out, threads, quiet, cell) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
                 eprintln!("cel3d: error: {e}");
@@ -127,8 +130,14 @@ fn material_point(
     Ok(())
 }
 
-fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool) -> Result<(), CelError> {
-    let (mut sim, spec) = scene::load(&path)?;
+fn run(
+    path: PathBuf,
+    out: Option<PathBuf>,
+    threads: Option<usize>,
+    quiet: bool,
+    cell: Option<f64>,
+) -> Result<(), CelError> {
+    let (mut sim, spec) = scene::load_scaled(&path, cell)?;
     if let Some(t) = threads {
         sim.threads = t;
     }
@@ -171,6 +180,13 @@ fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool)
         };
         if t >= spec.end_time * (1.0 - 1e-12) || spec.max_cycles.is_some_and(|m| cycle >= m) {
             break;
+        }
+        let s = sim.running("run")?;
+        if let Some(pc) = &s.projectile {
+            if pc.flight.status != cel3d::projectile::Status::Flying {
+                eprintln!("projectile {:?} at t = {:.6e} s: run complete", pc.flight.status, t);
+                break;
+            }
         }
         let target = spec.end_time.min(next_out);
         sim.step(target - t)?;
@@ -216,6 +232,24 @@ fn run(path: PathBuf, out: Option<PathBuf>, threads: Option<usize>, quiet: bool)
         rel(t.total_energy(), s.initial.total_energy()),
         dir.display()
     );
+    if let Some(pc) = &s.projectile {
+        let f = &pc.flight;
+        eprintln!(
+            "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | momentum exchanged with the target conserved to {:.2e} of the initial",
+            f.status,
+            f.depth_max,
+            cel3d::projectile::dot_public(pc.body.state.velocity, f.dir),
+            f.residual_velocity,
+            f.stop_time,
+            {
+                let m0 = s.initial.total_momentum();
+                let m1 = t.total_momentum();
+                let p0 =
+                    pc.share * pc.body.geometry.mass * cel3d::projectile::dot_public(pc.body.initial.velocity, f.dir);
+                cel3d::projectile::dot_public([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir) / p0
+            }
+        );
+    }
     let total: f64 = s.timers.iter().sum();
     for (k, v) in cel3d::driver::KERNELS.iter().zip(s.timers) {
         eprintln!("  {k:<12} {v:8.3} s  {:5.1}%", 100.0 * v / total.max(1e-12));

@@ -63,13 +63,13 @@ pub struct cel_summary {
     pub cycle: i64,
     /// Mass, kg.
     pub mass: f64,
-    /// Momentum, kg m/s.
+    /// Momentum of the target plus the rigid projectile's domain share, kg m/s.
     pub momentum: [f64; 3],
     /// Internal energy, J.
     pub internal_energy: f64,
-    /// Kinetic energy, J.
+    /// Kinetic energy of the target, J.
     pub kinetic_energy: f64,
-    /// Internal + kinetic energy, J.
+    /// Internal + kinetic energy, plus the projectile's kinetic energy (domain share), J.
     pub total_energy: f64,
     /// (mass - initial mass) / initial mass.
     pub mass_error: f64,
@@ -99,7 +99,7 @@ pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summ
             time: solver.time,
             cycle: solver.cycle as i64,
             mass: t.mass,
-            momentum: t.momentum,
+            momentum: t.total_momentum(),
             internal_energy: t.internal_energy,
             kinetic_energy: t.kinetic_energy,
             total_energy: t.total_energy(),

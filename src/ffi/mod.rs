@@ -13,6 +13,7 @@ use crate::sim::Simulation;
 
 pub mod describe;
 pub mod field;
+pub mod projectile;
 pub mod sim;
 pub mod verify;
 

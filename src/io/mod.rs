@@ -46,22 +46,74 @@ pub struct HistoryRow {
     pub kinetic_energy: f64,
     /// Internal energy, J.
     pub internal_energy: f64,
+    /// Total energy (target internal + kinetic, plus the projectile's kinetic share), J.
+    pub total_energy: f64,
+    /// Projectile columns, when the scene has one.
+    pub projectile: Option<ProjectileRow>,
 }
+
+/// The projectile's part of a history row (SI; directions in the world frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ProjectileRow {
+    /// Nose tip, m.
+    pub tip: [f64; 3],
+    /// Velocity of the centre of mass, m/s.
+    pub velocity: [f64; 3],
+    /// Deceleration along the initial line of flight, raw, m/s^2.
+    pub deceleration: f64,
+    /// The same, low-pass filtered, m/s^2.
+    pub deceleration_filtered: f64,
+    /// Nose-tip depth below the target face, m.
+    pub depth: f64,
+    /// Force on the projectile (whole body), N.
+    pub force: [f64; 3],
+    /// Kinetic energy of the whole body, J.
+    pub kinetic_energy: f64,
+    /// Target momentum plus the projectile's domain share along the flight direction, kg m/s.
+    pub total_momentum: f64,
+}
+
+/// Standard gravity, m/s^2 (deceleration in g).
+pub const G0: f64 = 9.80665;
 
 /// `history.csv` text.
 pub fn history_csv(rows: &[HistoryRow]) -> String {
-    let mut s = String::from("time_s,cycle,dt_s,mass_kg,kinetic_energy_J,internal_energy_J,total_energy_J\n");
+    let with_p = rows.iter().any(|r| r.projectile.is_some());
+    let mut s = String::from("time_s,cycle,dt_s,mass_kg,kinetic_energy_J,internal_energy_J,total_energy_J");
+    if with_p {
+        s += ",tip_x_m,tip_y_m,tip_z_m,velocity_x_m_s,velocity_y_m_s,velocity_z_m_s,deceleration_m_s2,deceleration_g,\
+deceleration_filtered_m_s2,deceleration_filtered_g,depth_m,force_x_N,force_y_N,force_z_N,projectile_kinetic_energy_J,\
+total_momentum_along_flight_kg_m_s";
+    }
+    s.push('\n');
     for r in rows {
         s += &format!(
-            "{:.10e},{},{:.10e},{:.15e},{:.15e},{:.15e},{:.15e}\n",
-            r.time,
-            r.cycle,
-            r.dt,
-            r.mass,
-            r.kinetic_energy,
-            r.internal_energy,
-            r.kinetic_energy + r.internal_energy
+            "{:.10e},{},{:.10e},{:.15e},{:.15e},{:.15e},{:.15e}",
+            r.time, r.cycle, r.dt, r.mass, r.kinetic_energy, r.internal_energy, r.total_energy
         );
+        if with_p {
+            let p = r.projectile.unwrap_or_default();
+            s += &format!(
+                ",{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.6e},{:.10e},{:.6e},{:.10e},{:.10e},{:.10e},{:.10e},{:.12e},{:.12e}",
+                p.tip[0],
+                p.tip[1],
+                p.tip[2],
+                p.velocity[0],
+                p.velocity[1],
+                p.velocity[2],
+                p.deceleration,
+                p.deceleration / G0,
+                p.deceleration_filtered,
+                p.deceleration_filtered / G0,
+                p.depth,
+                p.force[0],
+                p.force[1],
+                p.force[2],
+                p.kinetic_energy,
+                p.total_momentum
+            );
+        }
+        s.push('\n');
     }
     s
 }

@@ -23,24 +23,12 @@ pub fn update(
 ) {
     let [a, b, c] = vel1;
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
-    let cs = grid.cstride();
     let g = crate::mesh::GHOST;
     for_planes(grid.nrange(2), |k| {
         for j in grid.nrange(1) {
             for i in grid.nrange(0) {
                 let n = grid.n(i, j, k);
-                // cell (i-1, j-1, k-1) is the lowest of the 8 around node (i,j,k)
-                let c0 = grid.c(i - 1, j - 1, k - 1);
-                let mut mass = 0.0;
-                for dk in 0..2 {
-                    for dj in 0..2 {
-                        for di in 0..2 {
-                            let cc = c0 + di + dj * cs[1] + dk * cs[2];
-                            mass += density[cc] * grid.volume(i - 1 + di, j - 1 + dj, k - 1 + dk);
-                        }
-                    }
-                }
-                mass *= 0.125;
+                let mass = super::node_mass(grid, density, i, j, k);
                 if mass <= 0.0 {
                     // a node with no mass around it is at rest (its faces carry only void)
                     for o in &outs {

@@ -176,7 +176,8 @@ pub fn fluxes(
                             0.0
                         };
                         mflux = dvm * (rho[donor] + lim);
-                        sigma_m = (mflux.abs() / (rho[donor] * fd * pre[donor])).min(1.0);
+                        let held = rho[donor] * fd * pre[donor];
+                        sigma_m = if held > 0.0 { (mflux.abs() / held).min(1.0) } else { 1.0 };
                         let lim_e =
                             if present { van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m) } else { 0.0 };
                         eflux = mflux * (e[donor] + lim_e);
@@ -242,11 +243,17 @@ pub fn update(
                 }
             }
             if multi {
-                // Flush material left in a cell at a fraction below VF_FLUSH: such residues
-                // sink into subnormal numbers where 0/0 appears; the mass dropped is below
-                // 1e-20 of a cell's (far under the 1e-12 conservation tolerance).
+                // Flush material left in a cell at a fraction below VF_FLUSH (zero included:
+                // a material whose volume left exactly can keep a round-off mass of 1e-37 kg,
+                // and mass / 0 is not a density): such residues sink into subnormal numbers
+                // where 0/0 appears; the mass dropped is below 1e-20 of a cell's (far under the
+                // 1e-12 conservation tolerance).
                 for m in 0..nmat {
-                    if !is_void[m] && vol[m] >= 0.0 && vol[m] < VF_FLUSH * post[c] && vol[m] != 0.0 {
+                    let residue = vol[m] != 0.0 || mass[m] != 0.0;
+                    // a dust-sized volume whose mass is gone (or below zero by round-off) is
+                    // flushed as well: a massive material with volume but no mass has no density
+                    let massless = mass[m] <= 0.0 && vol[m] < crate::materials::VF_DUST * post[c];
+                    if !is_void[m] && vol[m] >= 0.0 && (vol[m] < VF_FLUSH * post[c] || massless) && residue {
                         let to =
                             void_idx.unwrap_or_else(|| (0..nmat).max_by(|&x, &y| vol[x].total_cmp(&vol[y])).unwrap());
                         if to != m {

@@ -140,9 +140,40 @@ pub fn update(
                     continue;
                 }
                 let (mut ke_old, mut ke_new) = (0.0, 0.0);
+                let (nf_in, nf_out) = (node_flux[up], node_flux[n]);
+                // A node that the sweep (nearly) empties keeps a residue of mass that is the
+                // difference of much larger numbers, while the limited face velocities of its
+                // inflow and outflow differ: the residue's velocity would be that difference of
+                // momenta over the residue (1e6 m/s and more at a free surface). Where the
+                // residue is below 1e-3 of the mass through the node, or the node sends out more
+                // mass than it holds (node fluxes are averages of cell fluxes and can, next to
+                // void), the velocity is bounded by
+                // the ones it was made of (the node's own and the two advected face
+                // velocities); the momentum this changes is the residue's, negligible.
+                // (mpre is derived from mpost and the fluxes, so where the cell remap flushed a
+                // residue it can even come out negative: then u0 carries no information.)
+                let outflow = nf_out.max(0.0) + (-nf_in).max(0.0);
+                let emptied = mpre <= 0.0 || outflow > mpre || mpost < 1e-3 * (mpre + nf_in.abs() + nf_out.abs());
                 for d in 0..3 {
                     let u0 = vo[d].get(n);
                     let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) / mpost;
+                    if emptied {
+                        let own = mpre > 0.0 || (nf_in == 0.0 && nf_out == 0.0);
+                        let (mut lo, mut hi) = if own { (u0, u0) } else { (f64::INFINITY, f64::NEG_INFINITY) };
+                        for (m, q) in [(mf[d][up], nf_in), (mf[d][n], nf_out)] {
+                            if q != 0.0 {
+                                lo = lo.min(m / q);
+                                hi = hi.max(m / q);
+                            }
+                        }
+                        u1 = if lo <= hi {
+                            u1.clamp(lo, hi)
+                        } else if u1.is_finite() {
+                            u1
+                        } else {
+                            0.0
+                        };
+                    }
                     let idx = [i, j, k][d];
                     let wall = (bc[d][0] == BoundaryKind::Symmetry && idx == g)
                         || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d]);

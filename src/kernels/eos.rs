@@ -1,6 +1,8 @@
 //! Equation-of-state kernel: per-material pressure and sound speed, mixed into the cell's
 //! density `sum f rho`, pressure `sum f p` and sound speed `sqrt(sum f (rho c^2 + 4G/3) / rho)`
-//! (the longitudinal speed where a material has shear modulus G).
+//! (the longitudinal speed where a material has shear modulus G). `occupied`: the rigid
+//! projectile's volume fraction per cell (empty without one); the void it occupies is not a
+//! free surface.
 
 use super::interior_plane;
 use crate::fields::MaterialFields;
@@ -14,6 +16,7 @@ pub fn update(
     models: &[Model],
     shear: &[f64],
     mats: &[MaterialFields],
+    occupied: &[f64],
     density: &mut [f64],
     pressure: &mut [f64],
     sound_speed: &mut [f64],
@@ -23,7 +26,8 @@ pub fn update(
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let (mut rho, mut p, mut rc2) = (0.0, 0.0, 0.0);
-            let void_cell = mats.iter().any(|m| m.is_void() && m.vf_at(c) > 0.0);
+            let occ = if occupied.is_empty() { 0.0 } else { occupied[c] };
+            let void_cell = mats.iter().any(|m| m.is_void() && m.vf_at(c) > occ);
             for (m, mf) in mats.iter().enumerate() {
                 if mf.is_void() {
                     continue;

@@ -5,6 +5,7 @@ pub mod accelerate;
 pub mod advec_cell;
 pub mod advec_mom;
 pub mod calc_dt;
+pub mod couple;
 pub mod eos;
 pub mod flux_calc;
 pub mod halo;
@@ -37,6 +38,24 @@ pub(crate) fn face_velocity(grid: &Grid, vel: &[f64], d: usize, i: usize, j: usi
         _ => (s[0], s[1]),
     };
     0.25 * (vel[n] + vel[n + a] + vel[n + b] + vel[n + a + b])
+}
+
+/// Mass of the control volume of node (i, j, k): 1/8 of each of its 8 cells' mass, from the
+/// cell (mixture) density.
+#[inline(always)]
+pub(crate) fn node_mass(grid: &Grid, density: &[f64], i: usize, j: usize, k: usize) -> f64 {
+    let cs = grid.cstride();
+    // cell (i-1, j-1, k-1) is the lowest of the 8 around node (i,j,k)
+    let c0 = grid.c(i - 1, j - 1, k - 1);
+    let mut mass = 0.0;
+    for dk in 0..2 {
+        for dj in 0..2 {
+            for di in 0..2 {
+                mass += density[c0 + di + dj * cs[1] + dk * cs[2]] * grid.volume(i - 1 + di, j - 1 + dj, k - 1 + dk);
+            }
+        }
+    }
+    0.125 * mass
 }
 
 /// Area of the `d`-face of padded cell (i, j, k).

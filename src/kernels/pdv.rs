@@ -61,10 +61,41 @@ fn half_pressure(
     eos_in_cell(model, rho_h, e, hist, void_cell).0
 }
 
-/// True if the cell holds void.
+/// True if the cell holds free void (void beyond the rigid projectile's share `occ`).
 #[inline(always)]
-fn has_void(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool]) -> bool {
-    (0..nm).any(|m| voids[m] && f[m] > 0.0)
+fn has_void(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool], occ: f64) -> bool {
+    (0..nm).any(|m| voids[m] && f[m] > occ)
+}
+
+#[inline(always)]
+fn occupied_at(occupied: &[f64], c: usize) -> f64 {
+    if occupied.is_empty() { 0.0 } else { occupied[c] }
+}
+
+/// Shares of the cell's volume change taken by each material, and the factor from the
+/// materials' pressures f_m p_m to the cell pressure. Without a rigid projectile in the cell:
+/// equal volumetric strain (share = f, factor 1). With the projectile occupying `occ` of the
+/// cell: its part is rigid, so the rest (target materials and free void, a fraction `free`)
+/// takes the whole volume change, share = f / free, and carries the target's pressure over the
+/// whole cell, factor 1 / free (the projectile's surface transmits it): the work
+/// sum p_m dV_m is again exactly the cell's p dV.
+#[inline(always)]
+fn strain_shares(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool], occ: f64) -> ([f64; MAX_MATERIALS], f64) {
+    if occ <= 0.0 {
+        return (*f, 1.0);
+    }
+    let mut free = 0.0;
+    for m in 0..nm {
+        free += if voids[m] { (f[m] - occ).max(0.0) } else { f[m] };
+    }
+    let mut share = *f;
+    if free < 0.01 {
+        return (share, 1.0);
+    }
+    for m in 0..nm {
+        share[m] = if voids[m] { (f[m] - occ).max(0.0) / free } else { f[m] / free };
+    }
+    (share, 1.0 / free)
 }
 
 /// Predictor: writes the half-step pressure of every material (kept for the corrector) and the
@@ -74,6 +105,7 @@ pub fn predict(
     dt: f64,
     models: &[Model],
     mats: &mut [MaterialFields],
+    occupied: &[f64],
     vel0: &[Vec<f64>; 3],
     q: &[Vec<f64>; 3],
     pressure: &mut [f64],
@@ -114,18 +146,30 @@ pub fn predict(
             let dv = half_step_dv(grid, dt, vel0, i, j, k);
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
-            let void_cell = has_void(nm, &f, &voids);
+            let occ = occupied_at(occupied, c);
+            let void_cell = has_void(nm, &f, &voids, occ);
+            let (share, factor) = strain_shares(nm, &f, &voids, occ);
             let mut p = 0.0;
             for m in 0..nm {
                 if voids[m] || f[m] <= 0.0 {
                     continue;
                 }
                 let hist = hists[m].map_or((0.0, 0.0), |(a, b)| (a[c], b[c]));
-                // equal volumetric strain: material m changes volume by f_m dV
-                let pm =
-                    half_pressure(&models[m], dens[m][c], sies[m][c], hist, f[m], v, f[m] * dvt, mass, wq, void_cell);
+                // material m changes volume by its share of dV (equal strain without a projectile)
+                let pm = half_pressure(
+                    &models[m],
+                    dens[m][c],
+                    sies[m][c],
+                    hist,
+                    f[m],
+                    v,
+                    share[m] * dvt,
+                    mass,
+                    wq,
+                    void_cell,
+                );
                 halves[m].as_ref().unwrap().set(c, pm);
-                p += f[m] * pm;
+                p += factor * f[m] * pm;
             }
             p_out.set(c, p);
         });
@@ -133,7 +177,13 @@ pub fn predict(
 }
 
 /// Corrector: advances every material's density, energy and volume fraction over the full step.
-pub fn correct(grid: &Grid, mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3], q: &[Vec<f64>; 3]) {
+pub fn correct(
+    grid: &Grid,
+    mats: &mut [MaterialFields],
+    occupied: &[f64],
+    vol_flux: &[Vec<f64>; 3],
+    q: &[Vec<f64>; 3],
+) {
     let s = grid.nstride();
     let nm = mats.len();
     // Each task reads and writes only its own cells, through the write views.
@@ -173,12 +223,13 @@ pub fn correct(grid: &Grid, mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3
             ];
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
+            let (share, _) = strain_shares(nm, &f, &voids, occupied_at(occupied, c));
             for m in 0..nm {
                 if f[m] <= 0.0 {
                     continue;
                 }
-                // equal volumetric strain: material m changes volume by f_m dV
-                let dvm = f[m] * dvt;
+                // material m changes volume by its share of dV (equal strain without a projectile)
+                let dvm = share[m] * dvt;
                 if let Some(vo) = &vfs[m] {
                     vo.set(c, (f[m] * v + dvm) / (v + dvt));
                 }
@@ -207,7 +258,13 @@ fn history_arrays(extra: &[Vec<f64>]) -> Option<(&[f64], &[f64])> {
 /// (or gives back) void volume until its pressure is zero, as far as the void allows, at
 /// constant specific energy (expansion into vacuum does no work). Fractions, densities change;
 /// mass and energy do not, so conservation is untouched.
-pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3]) {
+pub fn relax_against_void(
+    grid: &Grid,
+    models: &[Model],
+    mats: &mut [MaterialFields],
+    occupied: &[f64],
+    vol_flux: &[Vec<f64>; 3],
+) {
     let Some(void) = mats.iter().position(|m| m.is_void()) else { return };
     if !models.iter().any(|m| matches!(m, Model::MieGruneisen(_) | Model::Hjc(_))) || mats[void].vf.is_empty() {
         return;
@@ -228,8 +285,11 @@ pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFie
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
+            // the rigid projectile's share of the void is not free surface: nothing relaxes
+            // into it
+            let occ = occupied_at(occupied, c);
             let fv = vfs[void].get(c);
-            if fv <= 0.0 {
+            if fv <= occ {
                 return;
             }
             let n = grid.n(i, j, k);
@@ -240,7 +300,7 @@ pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFie
             if !(vc > 0.0) {
                 return; // an inverted cell is the health check's to report
             }
-            let mut v_void = fv * vc;
+            let mut v_void = (fv - occ) * vc;
             for m in 0..nm {
                 if !matches!(models[m], Model::MieGruneisen(_) | Model::Hjc(_)) {
                     continue;
@@ -271,7 +331,7 @@ pub fn relax_against_void(grid: &Grid, models: &[Model], mats: &mut [MaterialFie
                 vfs[m].set(c, (vm + dv) / vc);
                 d.set(c, mass / (vm + dv));
             }
-            vfs[void].set(c, v_void.max(0.0) / vc);
+            vfs[void].set(c, v_void.max(0.0) / vc + occ);
         });
     });
 }

@@ -17,12 +17,22 @@ pub struct Totals {
     pub internal_energy: f64,
     /// Kinetic energy, J.
     pub kinetic_energy: f64,
+    /// The rigid projectile's momentum (its share inside the domain: 1/2 per symmetry plane
+    /// it straddles), kg m/s; zero without a projectile.
+    pub projectile_momentum: [f64; 3],
+    /// The rigid projectile's kinetic energy (domain share), J.
+    pub projectile_kinetic_energy: f64,
 }
 
 impl Totals {
-    /// Internal + kinetic energy, J.
+    /// Internal + kinetic energy of the target plus the projectile's kinetic energy, J.
     pub fn total_energy(&self) -> f64 {
-        self.internal_energy + self.kinetic_energy
+        self.internal_energy + self.kinetic_energy + self.projectile_kinetic_energy
+    }
+    /// Momentum of the target plus the projectile's, kg m/s.
+    pub fn total_momentum(&self) -> [f64; 3] {
+        let (a, b) = (self.momentum, self.projectile_momentum);
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
     }
 }
 
@@ -79,5 +89,11 @@ pub fn totals(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> Tota
         }
         s
     });
-    Totals { mass: cell[0], momentum: [node[0], node[1], node[2]], internal_energy: cell[1], kinetic_energy: node[3] }
+    Totals {
+        mass: cell[0],
+        momentum: [node[0], node[1], node[2]],
+        internal_energy: cell[1],
+        kinetic_energy: node[3],
+        ..Totals::default()
+    }
 }

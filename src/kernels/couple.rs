@@ -1,0 +1,456 @@
+//! Coupling of the rigid projectile to the Eulerian target (docs/DESIGN.md, "Rigid projectile").
+//!
+//! * `occupancy`: the projectile's volume fraction of every cell near it, from its exact signed
+//!   distance (cells farther than half their diagonal from the surface are 0 or 1; the others
+//!   are sampled on `samples`^3 points). A per-cell shifted sub-lattice averages the lattice
+//!   error of an axis-aligned body better, but makes the occupancy of a moving body jump from
+//!   step to step, and that destabilised the exclusion: not used. Never advected, so the boundary never diffuses.
+//! * `constrain` (after `accelerate`): target material may not move into the projectile. At each
+//!   node within half a cell of the surface, the normal velocity relative to the body is made
+//!   non-negative (frictionless; with Coulomb friction the tangential relative velocity is cut
+//!   by at most mu times the normal change); nodes inside move with the body. The impulses
+//!   given to the nodes are taken from the projectile, so the total momentum is conserved
+//!   exactly; the kinetic energy the inelastic constraint removes goes into the internal
+//!   energy of the target cells around each node.
+//! * `exclude` (after the remap): the projectile's volume is void to the target. A cell whose
+//!   void fraction is below the projectile's fraction has its target materials compressed
+//!   (mass kept, the compression work added to their internal energy) into the rest of the
+//!   cell, at most by half per step. That work is not taken from the projectile (its momentum
+//!   exchange is the constraint's alone): it is counted and reported as the coupling's energy
+//!   gap.
+
+use crate::fields::MaterialFields;
+use crate::kernels::halo::{Boundaries, BoundaryKind};
+use crate::mesh::{GHOST, Grid};
+use crate::par::{Out, for_planes};
+use crate::projectile::{Projectile, add, cross, dot};
+
+/// Padded index range of the cells of axis `d` that overlap [lo, hi] (clipped to the interior).
+pub fn cell_span(grid: &Grid, d: usize, lo: f64, hi: f64) -> std::ops::Range<usize> {
+    let nodes = &grid.nodes[d];
+    let (first, last) = (GHOST, GHOST + grid.cells[d]);
+    let a = nodes[first..=last].partition_point(|&x| x <= lo).saturating_sub(1) + first;
+    let b = nodes[first..=last].partition_point(|&x| x < hi) + first;
+    a.min(last)..b.min(last).max(a.min(last))
+}
+
+/// The cell block (padded ranges) around the projectile, one cell of margin.
+pub fn block(grid: &Grid, p: &Projectile) -> [std::ops::Range<usize>; 3] {
+    let (lo, hi) = p.bounds();
+    let mut r: [std::ops::Range<usize>; 3] = [0..0, 0..0, 0..0];
+    for d in 0..3 {
+        let s = cell_span(grid, d, lo[d], hi[d]);
+        let first = GHOST;
+        let last = GHOST + grid.cells[d];
+        r[d] = s.start.saturating_sub(1).max(first)..(s.end + 1).min(last);
+    }
+    r
+}
+
+/// Writes the projectile's volume fraction into `fraction` over `now` (the block around the
+/// body) after zeroing the block of the previous call, `before`.
+pub fn occupancy(
+    grid: &Grid,
+    p: &Projectile,
+    samples: usize,
+    before: &[std::ops::Range<usize>; 3],
+    now: &[std::ops::Range<usize>; 3],
+    fraction: &mut [f64],
+) {
+    let o = Out::new(fraction);
+    for_planes(before[2].clone(), |k| {
+        for j in before[1].clone() {
+            for i in before[0].clone() {
+                o.set(grid.c(i, j, k), 0.0);
+            }
+        }
+    });
+    let n = samples.max(1);
+    for_planes(now[2].clone(), |k| {
+        for j in now[1].clone() {
+            for i in now[0].clone() {
+                let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
+                let lo = [grid.nodes[0][i], grid.nodes[1][j], grid.nodes[2][k]];
+                let centre = [lo[0] + 0.5 * w[0], lo[1] + 0.5 * w[1], lo[2] + 0.5 * w[2]];
+                let half_diag = 0.5 * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+                let sd = p.signed_distance(centre);
+                let f = if sd >= half_diag {
+                    0.0
+                } else if sd <= -half_diag {
+                    1.0
+                } else {
+                    let mut inside = 0usize;
+                    for c in 0..n {
+                        for b in 0..n {
+                            for a in 0..n {
+                                let x = [
+                                    lo[0] + (a as f64 + 0.5) / n as f64 * w[0],
+                                    lo[1] + (b as f64 + 0.5) / n as f64 * w[1],
+                                    lo[2] + (c as f64 + 0.5) / n as f64 * w[2],
+                                ];
+                                if p.signed_distance(x) < 0.0 {
+                                    inside += 1;
+                                }
+                            }
+                        }
+                    }
+                    inside as f64 / (n * n * n) as f64
+                };
+                o.set(grid.c(i, j, k), f);
+            }
+        }
+    });
+}
+
+/// Result of one `constrain` call (symmetry images included).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Exchange {
+    /// Impulse on the projectile, N s.
+    pub impulse: [f64; 3],
+    /// Angular impulse on the projectile about its centre of mass, N m s.
+    pub angular: [f64; 3],
+    /// Kinetic energy the constraint moved into the target's internal energy, J (domain share).
+    pub dissipated: f64,
+    /// Nodes constrained.
+    pub nodes: usize,
+}
+
+/// Which low faces are symmetry planes that contain the projectile's axis (mirror images).
+pub fn mirrors(grid: &Grid, bc: &Boundaries, p: &Projectile) -> [bool; 3] {
+    let mut m = [false; 3];
+    for d in 0..3 {
+        if bc[d][0] == BoundaryKind::Symmetry {
+            let x0 = grid.nodes[d][GHOST];
+            let (lo, _) = p.bounds();
+            m[d] = lo[d] < x0 + 1e-12 * (1.0 + x0.abs());
+        }
+    }
+    m
+}
+
+/// Applies the contact constraint to the end-of-Lagrange node velocities `vel1` around the
+/// projectile; returns the exchange (impulses to apply to the projectile, already summed over
+/// the mirror images of the symmetry planes in `mirror`).
+#[allow(clippy::too_many_arguments)]
+pub fn constrain(
+    grid: &Grid,
+    p: &Projectile,
+    blk: &[std::ops::Range<usize>; 3],
+    mirror: [bool; 3],
+    rho_ref: f64,
+    density: &[f64],
+    vel1: &mut [Vec<f64>; 3],
+    mats: &mut [MaterialFields],
+) -> Exchange {
+    let mut ex = Exchange::default();
+    let on_plane = |d: usize, i: usize| mirror[d] && i == GHOST;
+    // nodes of the block (node index i spans cells i-1 and i)
+    for k in blk[2].start..=blk[2].end {
+        for j in blk[1].start..=blk[1].end {
+            for i in blk[0].start..=blk[0].end {
+                let x = [grid.nodes[0][i], grid.nodes[1][j], grid.nodes[2][k]];
+                let wmax = grid.width[0][i - 1]
+                    .max(grid.width[0][i])
+                    .max(grid.width[1][j - 1])
+                    .max(grid.width[1][j])
+                    .max(grid.width[2][k - 1])
+                    .max(grid.width[2][k]);
+                let band = 0.5 * wmax;
+                let sd = p.signed_distance(x);
+                if sd >= band {
+                    continue;
+                }
+                let n = grid.n(i, j, k);
+                let mass = super::node_mass(grid, density, i, j, k);
+                let vp = p.point_velocity(x);
+                let u = [vel1[0][n], vel1[1][n], vel1[2][n]];
+                // a node carrying only dust (mean density below 1e-3 of the target's) moves with
+                // the body, whatever its forces: its velocity is force over nothing
+                let dual = 0.125
+                    * (0..8)
+                        .map(|q| grid.volume(i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2)))
+                        .sum::<f64>();
+                let dust = mass < 1e-3 * rho_ref * dual;
+                if mass <= 0.0 || (dust && sd < 0.0) {
+                    if mass > 0.0 {
+                        // the dust's momentum change still goes to the body, its kinetic
+                        // energy relative to the body into the cells
+                        let du = [vp[0] - u[0], vp[1] - u[1], vp[2] - u[2]];
+                        let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
+                        let lost = 0.5 * mass * dot(du, du);
+                        ex.dissipated += share * lost;
+                        deposit(grid, mats, i, j, k, lost / mass);
+                    }
+                    for d in 0..3 {
+                        vel1[d][n] = vp[d];
+                    }
+                    continue;
+                }
+                let w = [u[0] - vp[0], u[1] - vp[1], u[2] - vp[2]];
+                let du = if sd <= -band {
+                    [-w[0], -w[1], -w[2]]
+                } else {
+                    let nrm = p.normal(x, 1e-3 * wmax);
+                    let wn = dot(w, nrm);
+                    if wn >= 0.0 {
+                        continue;
+                    }
+                    let mut du = [-wn * nrm[0], -wn * nrm[1], -wn * nrm[2]];
+                    if p.friction > 0.0 {
+                        let wt = add(w, nrm, -wn);
+                        let wt_n = dot(wt, wt).sqrt();
+                        if wt_n > 0.0 {
+                            let s = (p.friction * (-wn) / wt_n).min(1.0);
+                            du = add(du, wt, -s);
+                        }
+                    }
+                    du
+                };
+                // mirror-plane nodes keep a zero normal velocity
+                let mut du = du;
+                for d in 0..3 {
+                    if on_plane(d, [i, j, k][d]) {
+                        du[d] = 0.0;
+                    }
+                }
+                let u1 = add(u, du, 1.0);
+                for d in 0..3 {
+                    vel1[d][n] = u1[d];
+                }
+                let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
+                ex.nodes += 1;
+                // kinetic energy removed (node frame of the body): 1/2 m |du|^2 + m du . w
+                let lost = -(0.5 * mass * dot(du, du) + mass * dot(du, w));
+                if lost > 0.0 {
+                    ex.dissipated += share * lost;
+                    deposit(grid, mats, i, j, k, lost / mass);
+                }
+            }
+        }
+    }
+    ex
+}
+
+/// Adds the impulse `mass du` given to a node at `x` (and its mirror images) to the body's
+/// exchange with the opposite sign; returns the node's share of its physical node (1/2 per
+/// mirror plane it lies on), for the energy bookkeeping.
+#[allow(clippy::too_many_arguments)]
+fn exchange(
+    ex: &mut Exchange,
+    p: &Projectile,
+    x: [f64; 3],
+    mass: f64,
+    du: [f64; 3],
+    mirror: [bool; 3],
+    ijk: [usize; 3],
+) -> f64 {
+    let jn = [mass * du[0], mass * du[1], mass * du[2]];
+    let r = [x[0] - p.state.centre[0], x[1] - p.state.centre[1], x[2] - p.state.centre[2]];
+    let mut imp = jn;
+    let mut ang = cross(r, jn);
+    let mut share = 1.0;
+    for d in 0..3 {
+        if !mirror[d] {
+            continue;
+        }
+        if ijk[d] == GHOST {
+            // on the plane: its own image; no normal impulse, only rotation about the normal
+            share *= 0.5;
+        } else {
+            imp = [2.0 * imp[0], 2.0 * imp[1], 2.0 * imp[2]];
+            ang = [2.0 * ang[0], 2.0 * ang[1], 2.0 * ang[2]];
+        }
+        imp[d] = 0.0;
+        for (e, a) in ang.iter_mut().enumerate() {
+            if e != d {
+                *a = 0.0;
+            }
+        }
+    }
+    ex.impulse = add(ex.impulse, imp, -1.0);
+    ex.angular = add(ex.angular, ang, -1.0);
+    share
+}
+
+/// Adds the specific energy `de_node` of a node (J per kg of node mass) to the interior cells
+/// around it, each cell receiving its 1/8 share by mass.
+fn deposit(grid: &Grid, mats: &mut [MaterialFields], i: usize, j: usize, k: usize, de_node: f64) {
+    let inside = |d: usize, c: usize| c >= GHOST && c < GHOST + grid.cells[d];
+    for dk in 0..2 {
+        for dj in 0..2 {
+            for di in 0..2 {
+                let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
+                if !(inside(0, ci) && inside(1, cj) && inside(2, ck)) {
+                    continue;
+                }
+                let c = grid.c(ci, cj, ck);
+                // node mass share of this cell is m_cell / 8; the energy m_cell/8 de_node is
+                // spread over the cell's mass: de = de_node / 8
+                for mf in mats.iter_mut().filter(|m| !m.is_void()) {
+                    if mf.vf_at(c) > 0.0 {
+                        mf.sie[c] += 0.125 * de_node;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Reference density of a solid model (None for gases and void).
+fn reference_density(m: &crate::materials::Model) -> Option<f64> {
+    match m {
+        crate::materials::Model::MieGruneisen(mg) => Some(mg.rho0),
+        crate::materials::Model::Hjc(h) => Some(h.p.density),
+        _ => None,
+    }
+}
+
+/// Keeps the target out of the projectile: in every cell of the block whose void fraction is
+/// below the projectile's fraction, the target materials are compressed into the rest of the
+/// cell (at most to half their volume per call). Returns (volume of target displaced,
+/// volume of target left inside the projectile's volume), m^3 over the domain.
+pub fn exclude(
+    grid: &Grid,
+    blk: &[std::ops::Range<usize>; 3],
+    fraction: &[f64],
+    void: usize,
+    models: &[crate::materials::Model],
+    mats: &mut [MaterialFields],
+) -> (f64, f64, f64) {
+    let mut vfs = Vec::new();
+    let mut dens = Vec::new();
+    let mut sies = Vec::new();
+    let mut hists = Vec::new();
+    for mf in mats.iter_mut() {
+        let MaterialFields { vf, density, sie, extra, .. } = mf;
+        vfs.push(Out::new(vf));
+        dens.push(Out::opt(density));
+        sies.push(Out::opt(sie));
+        use crate::kernels::strength::{DAMAGE, MU_MAX};
+        hists.push((extra.len() > DAMAGE).then(|| (&extra[MU_MAX][..], &extra[DAMAGE][..])));
+    }
+    let sums = crate::par::plane_sums::<3, _>(blk[2].clone(), |k| {
+        let (mut moved, mut left, mut work) = (0.0, 0.0, 0.0);
+        for j in blk[1].clone() {
+            for i in blk[0].clone() {
+                let c = grid.c(i, j, k);
+                let phi = fraction[c];
+                if phi <= 0.0 {
+                    continue;
+                }
+                let fv = vfs[void].get(c);
+                if fv >= phi {
+                    continue;
+                }
+                let target = 1.0 - fv;
+                let want = 1.0 - phi;
+                // at most halve the target's volume per step, and compress no solid beyond
+                // 1.2 times its reference density: target trapped inside the body is left
+                // there (reported as embedded) rather than squeezed to unbounded pressure
+                let mut scale = (want / target).max(0.5);
+                for (m, d) in dens.iter().enumerate() {
+                    if let (Some(d), Some(r0)) = (d, reference_density(&models[m])) {
+                        if vfs[m].get(c) > 0.0 {
+                            scale = scale.max((d.get(c) / (1.2 * r0)).min(1.0));
+                        }
+                    }
+                }
+                if scale >= 1.0 {
+                    continue;
+                }
+                let v = grid.volume(i, j, k);
+                for (m, d) in dens.iter().enumerate() {
+                    if let Some(d) = d {
+                        let f = vfs[m].get(c);
+                        if f > 0.0 {
+                            // the compression work (trapezoidal p dV) goes into the material's
+                            // internal energy, so what it later gives back was paid for
+                            let e_o = sies[m].as_ref().unwrap();
+                            let (rho, e) = (d.get(c), e_o.get(c));
+                            let hist = hists[m].map_or((0.0, 0.0), |(a, b)| (a[c], b[c]));
+                            let p0 = crate::materials::eos(&models[m], rho, e, hist).0;
+                            let p1 = crate::materials::eos(&models[m], rho / scale, e, hist).0;
+                            let dv = f * v * (1.0 - scale);
+                            let mass = rho * f * v;
+                            let w = 0.5 * (p0 + p1) * dv;
+                            e_o.set(c, e + w / mass);
+                            work += w;
+                            vfs[m].set(c, f * scale);
+                            d.set(c, rho / scale);
+                        }
+                    }
+                }
+                let new_target = target * scale;
+                vfs[void].set(c, 1.0 - new_target);
+                moved += (target - new_target) * v;
+                left += (new_target - want).max(0.0) * v;
+            }
+        }
+        [moved, left, work]
+    });
+    (sums[0], sums[1], sums[2])
+}
+
+/// At initialisation: the projectile's volume becomes void, removing whatever target material
+/// the regions painted there (densities kept, so the mass removed is the overlap's).
+pub fn carve(
+    grid: &Grid,
+    blk: &[std::ops::Range<usize>; 3],
+    fraction: &[f64],
+    void: usize,
+    mats: &mut [MaterialFields],
+) {
+    for k in blk[2].clone() {
+        for j in blk[1].clone() {
+            for i in blk[0].clone() {
+                let c = grid.c(i, j, k);
+                let phi = fraction[c];
+                let fv = mats[void].vf[c];
+                if phi <= fv {
+                    continue;
+                }
+                let scale = if fv < 1.0 { (1.0 - phi) / (1.0 - fv) } else { 0.0 };
+                for (m, mf) in mats.iter_mut().enumerate() {
+                    if m != void {
+                        mf.vf[c] *= scale;
+                    }
+                }
+                mats[void].vf[c] = phi;
+            }
+        }
+    }
+}
+
+/// Distances along the ray `origin + s dir` (s >= 0) to where the non-void fraction first
+/// exceeds 1/2 (the target face) and then falls below 1/2 again (the rear face), sampled every
+/// quarter of the smallest cell; infinite where not found.
+pub fn faces_along(grid: &Grid, mats: &[MaterialFields], void: usize, origin: [f64; 3], dir: [f64; 3]) -> (f64, f64) {
+    let hmin = (0..3)
+        .map(|d| grid.width[d][GHOST..GHOST + grid.cells[d]].iter().cloned().fold(f64::INFINITY, f64::min))
+        .fold(f64::INFINITY, f64::min);
+    let lo: Vec<f64> = (0..3).map(|d| grid.nodes[d][GHOST]).collect();
+    let hi: Vec<f64> = (0..3).map(|d| grid.nodes[d][GHOST + grid.cells[d]]).collect();
+    let step = 0.25 * hmin;
+    let (mut face, mut rear) = (f64::INFINITY, f64::INFINITY);
+    let mut s = 0.0;
+    loop {
+        let x = add(origin, dir, s);
+        if (0..3).any(|d| x[d] < lo[d] - 1e-12 || x[d] > hi[d] + 1e-12) {
+            break;
+        }
+        let idx: Vec<usize> =
+            (0..3).map(|d| cell_span(grid, d, x[d], x[d]).start.min(GHOST + grid.cells[d] - 1)).collect();
+        let c = grid.c(idx[0], idx[1], idx[2]);
+        let solid = 1.0 - mats[void].vf_at(c);
+        if face.is_infinite() {
+            if solid > 0.5 {
+                face = s;
+            }
+        } else if solid < 0.5 {
+            rear = s;
+            break;
+        }
+        s += step;
+    }
+    (face, rear)
+}
