@@ -7,7 +7,7 @@ use common::*;
 
 fn reduced() -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003/v378.6.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace("end_time = 0.012", "end_time = 1.5e-4");
+    let text = std::fs::read_to_string(&path).unwrap().replace("end_time = 0.03", "end_time = 1.5e-4");
     let (mut sim, spec) = cel3d::scene::parse_scaled(&text, &path, Some(0.016)).unwrap();
     sim.threads = 2;
     sim.initialize().unwrap();
