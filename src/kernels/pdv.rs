@@ -75,21 +75,29 @@ fn occupied_at(occupied: &[f64], c: usize) -> f64 {
 /// Shares of the cell's volume change taken by each material, and the factor from the
 /// materials' pressures f_m p_m to the cell pressure. Without a rigid projectile in the cell:
 /// equal volumetric strain (share = f, factor 1). With the projectile occupying `occ` of the
-/// cell: its part is rigid, so the rest (target materials and free void, a fraction `free`)
-/// takes the whole volume change, share = f / free, and carries the target's pressure over the
-/// whole cell, factor 1 / free (the projectile's surface transmits it): the work
-/// sum p_m dV_m is again exactly the cell's p dV.
+/// cell and the target filling the rest (a fraction `free`, no free void): the body's part is
+/// rigid, so the target takes the whole volume change, share = f / free, and carries its
+/// pressure over the whole cell, factor 1 / free (the projectile's surface transmits it): the
+/// work sum p_m dV_m is again exactly the cell's p dV. Cells with free void keep equal strain.
 #[inline(always)]
 fn strain_shares(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool], occ: f64) -> ([f64; MAX_MATERIALS], f64) {
     if occ <= 0.0 {
         return (*f, 1.0);
     }
-    let mut free = 0.0;
+    let (mut free, mut free_void) = (0.0, 0.0);
     for m in 0..nm {
-        free += if voids[m] { (f[m] - occ).max(0.0) } else { f[m] };
+        if voids[m] {
+            free_void += (f[m] - occ).max(0.0);
+        } else {
+            free += f[m];
+        }
     }
+    free += free_void;
     let mut share = *f;
-    if free < 0.01 {
+    // Only a cell where the target fills the rest (no free void beyond 1% of it) gets the rigid
+    // treatment: with free void or only dust of target, the target's pressure would otherwise be
+    // spread over the whole cell and push its dust nodes with the force of a full cell.
+    if free < 0.01 || free_void > 0.01 * free {
         return (share, 1.0);
     }
     for m in 0..nm {
