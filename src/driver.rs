@@ -269,15 +269,7 @@ impl Solver {
         });
         if let Some(pc) = &mut self.projectile {
             timed!(self, 10, {
-                let rho_ref = self
-                    .models
-                    .iter()
-                    .map(|m| match m {
-                        Model::MieGruneisen(mg) => mg.rho0,
-                        Model::Hjc(h) => h.p.density,
-                        _ => 0.0,
-                    })
-                    .fold(0.0, f64::max);
+                let rho_ref = self.models.iter().filter_map(Model::reference_density).fold(0.0, f64::max);
                 pc.last = couple::constrain(
                     g,
                     &pc.body,

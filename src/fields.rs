@@ -34,17 +34,19 @@ impl MaterialFields {
     /// History the pressure depends on at `c`: (mu_max, damage) for HJC, zeros otherwise.
     #[inline(always)]
     pub fn history(&self, c: usize) -> crate::materials::History {
-        if self.extra.len() > crate::kernels::strength::DAMAGE {
-            (self.extra[crate::kernels::strength::MU_MAX][c], self.extra[crate::kernels::strength::DAMAGE][c])
-        } else {
-            (0.0, 0.0)
-        }
+        history_slices(&self.extra).map_or((0.0, 0.0), |(a, b)| (a[c], b[c]))
     }
     /// True for void (no density array).
     #[inline(always)]
     pub fn is_void(&self) -> bool {
         self.density.is_empty()
     }
+}
+
+/// The (mu_max, damage) arrays among a material's `extra` quantities (HJC only; None otherwise).
+pub fn history_slices(extra: &[Vec<f64>]) -> Option<(&[f64], &[f64])> {
+    use crate::kernels::strength::{DAMAGE, MU_MAX};
+    (extra.len() > DAMAGE).then(|| (&extra[MU_MAX][..], &extra[DAMAGE][..]))
 }
 
 /// Remap work arrays for one material and the current sweep direction (face arrays).

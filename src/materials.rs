@@ -96,6 +96,17 @@ impl MieGruneisen {
     }
 }
 
+impl Model {
+    /// Reference density of a solid model, kg/m^3 (None for gases and void).
+    pub fn reference_density(&self) -> Option<f64> {
+        match self {
+            Model::MieGruneisen(mg) => Some(mg.rho0),
+            Model::Hjc(h) => Some(h.p.density),
+            _ => None,
+        }
+    }
+}
+
 /// Deviatoric strength model of a material.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Strength {

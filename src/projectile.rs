@@ -194,11 +194,8 @@ pub struct Projectile {
     pub initial: State,
 }
 
-/// Dot product (for the runner).
-pub fn dot_public(a: [f64; 3], b: [f64; 3]) -> f64 {
-    dot(a, b)
-}
-pub(crate) fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+/// Dot product.
+pub fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
@@ -477,7 +474,7 @@ impl Coupled {
         }
         let k = mirror.iter().filter(|m| **m).count();
         let block = crate::kernels::couple::block(grid, &body);
-        let body_copy = body.clone();
+        let flight = Flight::new(&body, f64::INFINITY, f64::INFINITY, 1.0e4);
         let mut c = Coupled {
             velocity_before: body.state.velocity,
             body,
@@ -494,7 +491,7 @@ impl Coupled {
             embedded_max: 0.0,
             exclusion_work: 0.0,
             share: 1.0 / (1u32 << k) as f64,
-            flight: Flight::new(&body_copy, f64::INFINITY, f64::INFINITY, 1.0e4),
+            flight,
         };
         crate::kernels::couple::occupancy(grid, &c.body, samples, &block, &block, &mut c.fraction);
         Ok(c)

@@ -238,15 +238,14 @@ fn run(
             "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | momentum exchanged with the target conserved to {:.2e} of the initial",
             f.status,
             f.depth_max,
-            cel3d::projectile::dot_public(pc.body.state.velocity, f.dir),
+            cel3d::projectile::dot(pc.body.state.velocity, f.dir),
             f.residual_velocity,
             f.stop_time,
             {
                 let m0 = s.initial.total_momentum();
                 let m1 = t.total_momentum();
-                let p0 =
-                    pc.share * pc.body.geometry.mass * cel3d::projectile::dot_public(pc.body.initial.velocity, f.dir);
-                cel3d::projectile::dot_public([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir) / p0
+                let p0 = pc.share * pc.body.geometry.mass * cel3d::projectile::dot(pc.body.initial.velocity, f.dir);
+                cel3d::projectile::dot([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir) / p0
             }
         );
     }

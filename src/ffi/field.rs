@@ -107,9 +107,8 @@ pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summ
             energy_error: rel(t.total_energy(), solver.initial.total_energy()),
             dt: solver.dt_last,
         };
-        let n = (size as usize).min(std::mem::size_of::<cel_summary>());
-        // SAFETY: copy at most the caller's struct size.
-        unsafe { std::ptr::copy_nonoverlapping(&sum as *const cel_summary as *const u8, out as *mut u8, n) };
+        // SAFETY: the caller declared `size` bytes at `out`.
+        unsafe { super::write_sized(&sum, out, size) };
         Ok(CEL_OK)
     })
 }

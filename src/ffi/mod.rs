@@ -157,6 +157,17 @@ pub(crate) fn arg_slice<'a>(name: &str, p: *const f64, len: i64) -> Result<&'a [
 }
 
 /// Checks an output pointer.
+/// Copies `value` into the caller's struct `out`, at most `size` bytes (the caller's
+/// `struct_size`), so that an older caller with a smaller struct is never overrun.
+///
+/// # Safety
+/// `out` must point to at least `size` writable bytes.
+pub(crate) unsafe fn write_sized<T: Copy>(value: &T, out: *mut T, size: i64) {
+    let n = (size.max(0) as usize).min(std::mem::size_of::<T>());
+    // SAFETY: at most the caller's declared size is written, from a value of at least that size.
+    unsafe { std::ptr::copy_nonoverlapping(value as *const T as *const u8, out as *mut u8, n) };
+}
+
 pub(crate) fn out_ptr<T>(name: &str, p: *mut T) -> Result<()> {
     if p.is_null() { Err(CelError::new(Status::ErrNull, format!("argument '{name}' is NULL"))) } else { Ok(()) }
 }

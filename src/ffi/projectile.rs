@@ -170,9 +170,8 @@ pub unsafe extern "C" fn cel_projectile_get_state(sim: *const cel_sim, out: *mut
             residual_velocity: f.residual_velocity,
             end_time: f.stop_time,
         };
-        let n = (size as usize).min(std::mem::size_of::<cel_projectile_state>());
-        // SAFETY: writes at most the caller's declared size.
-        unsafe { std::ptr::copy_nonoverlapping(&st as *const _ as *const u8, out as *mut u8, n) };
+        // SAFETY: the caller declared `size` bytes at `out`.
+        unsafe { super::write_sized(&st, out, size) };
         Ok(CEL_OK)
     })
 }

@@ -296,15 +296,6 @@ fn deposit(grid: &Grid, mats: &mut [MaterialFields], i: usize, j: usize, k: usiz
     }
 }
 
-/// Reference density of a solid model (None for gases and void).
-fn reference_density(m: &crate::materials::Model) -> Option<f64> {
-    match m {
-        crate::materials::Model::MieGruneisen(mg) => Some(mg.rho0),
-        crate::materials::Model::Hjc(h) => Some(h.p.density),
-        _ => None,
-    }
-}
-
 /// Keeps the target out of the projectile: in every cell of the block whose void fraction is
 /// below the projectile's fraction, the target materials are compressed into the rest of the
 /// cell (at most to half their volume per call). Returns (volume of target displaced,
@@ -326,8 +317,7 @@ pub fn exclude(
         vfs.push(Out::new(vf));
         dens.push(Out::opt(density));
         sies.push(Out::opt(sie));
-        use crate::kernels::strength::{DAMAGE, MU_MAX};
-        hists.push((extra.len() > DAMAGE).then(|| (&extra[MU_MAX][..], &extra[DAMAGE][..])));
+        hists.push(crate::fields::history_slices(extra));
     }
     let sums = crate::par::plane_sums::<3, _>(blk[2].clone(), |k| {
         let (mut moved, mut left, mut work) = (0.0, 0.0, 0.0);
@@ -349,7 +339,7 @@ pub fn exclude(
                 // there (reported as embedded) rather than squeezed to unbounded pressure
                 let mut scale = (want / target).max(0.5);
                 for (m, d) in dens.iter().enumerate() {
-                    if let (Some(d), Some(r0)) = (d, reference_density(&models[m])) {
+                    if let (Some(d), Some(r0)) = (d, models[m].reference_density()) {
                         if vfs[m].get(c) > 0.0 {
                             scale = scale.max((d.get(c) / (1.2 * r0)).min(1.0));
                         }

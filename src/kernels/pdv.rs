@@ -132,7 +132,7 @@ pub fn predict(
         vfs.push(vf);
         dens.push(density);
         sies.push(sie);
-        hists.push(history_arrays(extra));
+        hists.push(crate::fields::history_slices(extra));
         halves.push(Out::opt(half_pressure));
     }
     for_planes(grid.irange(2), |k| {
@@ -255,12 +255,6 @@ pub fn correct(
     });
 }
 
-/// The (mu_max, damage) arrays of an HJC material.
-fn history_arrays(extra: &[Vec<f64>]) -> Option<(&[f64], &[f64])> {
-    use crate::kernels::strength::{DAMAGE, MU_MAX};
-    (extra.len() > DAMAGE).then(|| (&extra[MU_MAX][..], &extra[DAMAGE][..]))
-}
-
 /// Free-surface relaxation: in every cell that holds void, each solid (Mie-Grueneisen or HJC; HJC
 /// gives up volume to void only once fully damaged) material takes
 /// (or gives back) void volume until its pressure is zero, as far as the void allows, at
@@ -288,7 +282,7 @@ pub fn relax_against_void(
         vfs.push(Out::new(vf));
         dens.push(Out::opt(density));
         sies.push(if sie.is_empty() { None } else { Some(&sie[..]) });
-        hists.push(history_arrays(extra));
+        hists.push(crate::fields::history_slices(extra));
     }
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
