@@ -277,6 +277,7 @@ impl Solver {
                     pc.mirror,
                     rho_ref,
                     &f.density,
+                    &f.velocity0,
                     &mut f.velocity1,
                     &mut f.mats,
                 );

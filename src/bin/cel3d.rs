@@ -1,5 +1,6 @@
 //! `cel3d` runner: `cel3d run SCENE.toml [--out DIR] [--threads N]`, and the HJC
-//! material-point driver `cel3d material-point --material hjc-48mpa --path hydrostatic ...`.
+//! material-point driver `cel3d material-point --material hjc-48mpa --path hydrostatic ...`,
+//! and the cavity-expansion reference `cel3d cavity-expansion --material hjc-23mpa`.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -62,6 +63,29 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Spherical cavity expansion in an HJC preset (docs/MATERIALS.md): the wall stress at each
+    /// speed and the fitted static resistance R (sigma = R + B rho V^2), against Forrestal's
+    /// S fc (S = 82.6 fc^-0.544); with --projectile, the Forrestal-equation depths it implies.
+    CavityExpansion {
+        /// Preset (hjc-23mpa, hjc-48mpa).
+        #[arg(long)]
+        material: String,
+        /// Cavity wall speeds, m/s.
+        #[arg(long, value_delimiter = ',', default_value = "25,50,100,200")]
+        speeds: Vec<f64>,
+        /// Zones per initial radius next to the wall.
+        #[arg(long, default_value_t = 20)]
+        zones: usize,
+        /// Damage of the medium before the expansion (0 virgin, 1 comminuted).
+        #[arg(long, default_value_t = 0.0)]
+        damage: f64,
+        /// Rigid ogive for the implied depths: mass (kg), diameter (m), CRH.
+        #[arg(long, value_delimiter = ',')]
+        projectile: Option<Vec<f64>>,
+        /// Striking velocities for the implied depths, m/s.
+        #[arg(long, value_delimiter = ',', default_value = "139.3,200,250,283.7,336.6,378.6")]
+        velocities: Vec<f64>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -74,6 +98,15 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Cmd::CavityExpansion { material, speeds, zones, damage, projectile, velocities } => {
+            match cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("cel3d: error: {e}");
+                    ExitCode::from(2)
+                }
+            }
+        }
         Cmd::MaterialPoint { material, path, confinement, to, steps, rate, out } => {
             match material_point(&material, &path, confinement, to, steps, rate, &out) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -84,6 +117,68 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+fn cavity_expansion(
+    material: &str,
+    speeds: &[f64],
+    zones: usize,
+    damage: f64,
+    projectile: Option<Vec<f64>>,
+    velocities: &[f64],
+) -> Result<(), CelError> {
+    use cel3d::cavity::{Options, expand, fit, forrestal_depth};
+    let m = cel3d::presets::material(material, "target")?;
+    let cel3d::materials::Model::Hjc(h) = m.model else {
+        return Err(CelError::arg("material", format!("'{material}' is not an HJC material")));
+    };
+    if speeds.len() < 2 || speeds.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(CelError::arg("speeds", "give at least two positive speeds (m/s)"));
+    }
+    if zones < 4 {
+        return Err(CelError::arg("zones", format!("at least 4 zones per initial radius (got {zones})")));
+    }
+    if !(0.0..=1.0).contains(&damage) {
+        return Err(CelError::arg("damage", format!("must lie in [0, 1] (got {damage})")));
+    }
+    let opt = Options { zones_per_a0: zones, initial_damage: damage, ..Options::default() };
+    let mut runs = Vec::new();
+    println!("speed_m_s\twall_stress_Pa\tcomminuted_radius_over_a\tplastic_radius_over_a\tzones\tsteps");
+    for &v in speeds {
+        let e = expand(h, v, opt);
+        println!(
+            "{v}\t{:.6e}\t{:.3}\t{:.3}\t{}\t{}",
+            e.wall_stress, e.comminuted_ratio, e.plastic_ratio, e.zones, e.steps
+        );
+        runs.push(e);
+    }
+    let (r, b) = fit(h.p.density, &runs);
+    let fc_mpa = h.p.fc / 1e6;
+    let s = 82.6 * fc_mpa.powf(-0.544);
+    println!(
+        "R = {:.4e} Pa = {:.3} fc, B = {b:.3} (fit sigma = R + B rho0 V^2); Forrestal: S fc = {:.4e} Pa (S = {s:.3})",
+        r,
+        r / h.p.fc,
+        s * h.p.fc
+    );
+    if let Some(pj) = projectile {
+        let [mass, d, psi] = pj[..] else {
+            return Err(CelError::arg("projectile", "give mass (kg), diameter (m) and CRH: --projectile 13,0.0762,3"));
+        };
+        if !(mass > 0.0 && d > 0.0 && psi >= 0.5) {
+            return Err(CelError::arg("projectile", "mass > 0 kg, diameter > 0 m, CRH >= 0.5"));
+        }
+        println!("V0_m_s\tdepth_with_model_R_m\tdepth_with_Forrestal_S_m");
+        for &v in velocities {
+            let a = 0.5 * d;
+            println!(
+                "{v}\t{:.4}\t{:.4}",
+                forrestal_depth(mass, a, psi, h.p.density, r, v),
+                forrestal_depth(mass, a, psi, h.p.density, s * h.p.fc, v)
+            );
+        }
+    }
+    Ok(())
 }
 
 fn material_point(

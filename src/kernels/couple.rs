@@ -6,7 +6,7 @@
 //!   error of an axis-aligned body better, but makes the occupancy of a moving body jump from
 //!   step to step, and that destabilised the exclusion: not used. Never advected, so the boundary never diffuses.
 //! * `constrain` (after `accelerate`): target material may not move into the projectile. At each
-//!   node within half a cell of the surface, the normal velocity relative to the body is made
+//!   node within one cell (`CONTACT_BAND`) of the surface, the normal velocity relative to the body is made
 //!   non-negative (frictionless; with Coulomb friction the tangential relative velocity is cut
 //!   by at most mu times the normal change); nodes inside move with the body. The impulses
 //!   given to the nodes are taken from the projectile, so the total momentum is conserved
@@ -102,6 +102,15 @@ pub fn occupancy(
     });
 }
 
+/// Width of the band of nodes outside the surface that the contact constraint acts on, in
+/// units of the largest adjacent cell width. One cell: every node of a cell the surface cuts
+/// is constrained, so the face velocities of the remap move the target out of the body's
+/// way at the body's normal speed. With half a cell (the first version) the faces of the cut
+/// cells averaged constrained and free nodes, the remap left about half the swept target
+/// inside the body, and `exclude` had to squeeze it out free of charge (the projectile did
+/// not pay for it: 120% of its kinetic energy was created as compression work at 139 m/s).
+pub const CONTACT_BAND: f64 = 1.0;
+
 /// Result of one `constrain` call (symmetry images included).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Exchange {
@@ -139,6 +148,7 @@ pub fn constrain(
     mirror: [bool; 3],
     rho_ref: f64,
     density: &[f64],
+    vel0: &[Vec<f64>; 3],
     vel1: &mut [Vec<f64>; 3],
     mats: &mut [MaterialFields],
 ) -> Exchange {
@@ -155,7 +165,7 @@ pub fn constrain(
                     .max(grid.width[1][j])
                     .max(grid.width[2][k - 1])
                     .max(grid.width[2][k]);
-                let band = 0.5 * wmax;
+                let band = CONTACT_BAND * wmax;
                 let sd = p.signed_distance(x);
                 if sd >= band {
                     continue;
@@ -164,6 +174,11 @@ pub fn constrain(
                 let mass = super::node_mass(grid, density, i, j, k);
                 let vp = p.point_velocity(x);
                 let u = [vel1[0][n], vel1[1][n], vel1[2][n]];
+                // the step's acceleration of the node: the forces' work in the PdV and strength
+                // kernels is taken over the time-centred velocity, so a kick du after
+                // `accelerate` changes that work by 1/2 m (u - u0).du, which the heat deposited
+                // below makes up for (the step's energy then balances exactly)
+                let accel = [u[0] - vel0[0][n], u[1] - vel0[1][n], u[2] - vel0[2][n]];
                 // a node carrying only dust (mean density below 1e-3 of the target's) moves with
                 // the body, whatever its forces: its velocity is force over nothing
                 let dual = 0.125
@@ -177,7 +192,7 @@ pub fn constrain(
                         // energy relative to the body into the cells
                         let du = [vp[0] - u[0], vp[1] - u[1], vp[2] - u[2]];
                         let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
-                        let lost = 0.5 * mass * dot(du, du);
+                        let lost = 0.5 * mass * dot(du, du) + 0.5 * mass * dot(accel, du);
                         ex.dissipated += share * lost;
                         deposit(grid, mats, i, j, k, lost / mass);
                     }
@@ -187,7 +202,7 @@ pub fn constrain(
                     continue;
                 }
                 let w = [u[0] - vp[0], u[1] - vp[1], u[2] - vp[2]];
-                let du = if sd <= -band {
+                let du = if sd <= -0.5 * wmax {
                     [-w[0], -w[1], -w[2]]
                 } else {
                     let nrm = p.normal(x, 1e-3 * wmax);
@@ -219,12 +234,11 @@ pub fn constrain(
                 }
                 let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
                 ex.nodes += 1;
-                // kinetic energy removed (node frame of the body): 1/2 m |du|^2 + m du . w
-                let lost = -(0.5 * mass * dot(du, du) + mass * dot(du, w));
-                if lost > 0.0 {
-                    ex.dissipated += share * lost;
-                    deposit(grid, mats, i, j, k, lost / mass);
-                }
+                // kinetic energy removed (node frame of the body): 1/2 m |du|^2 + m du . w, and
+                // the time-centring term
+                let lost = -(0.5 * mass * dot(du, du) + mass * dot(du, w)) + 0.5 * mass * dot(accel, du);
+                ex.dissipated += share * lost;
+                deposit(grid, mats, i, j, k, lost / mass);
             }
         }
     }
