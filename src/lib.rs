@@ -3,6 +3,7 @@
 //! independent of the C layer in `ffi`; the runner and the C API share `sim` and `scene`.
 #![warn(missing_docs)]
 
+pub mod bench;
 pub mod cavity;
 pub mod driver;
 pub mod error;

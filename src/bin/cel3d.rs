@@ -63,6 +63,20 @@ enum Cmd {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Benchmark: fixed cases (gas = the CloverLeaf problem at 128^3, solid = Taylor bar,
+    /// concrete = Forrestal at 16 mm, void) timed for fixed cycles, with this machine's triad
+    /// bandwidth measured in the same run; JSON out (docs/PERFORMANCE.md).
+    Bench {
+        /// Shrink every case to seconds (checks that the command works; no meaningful timing).
+        #[arg(long)]
+        quick: bool,
+        /// Threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Output JSON file.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Spherical cavity expansion in an HJC preset (docs/MATERIALS.md): the wall stress at each
     /// speed and the fitted static resistance R (sigma = R + B rho V^2), against Forrestal's
     /// S fc (S = 82.6 fc^-0.544); with --projectile, the Forrestal-equation depths it implies.
@@ -98,6 +112,13 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Cmd::Bench { quick, threads, out } => match bench(quick, threads, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("cel3d: error: {e}");
+                ExitCode::from(2)
+            }
+        },
         Cmd::CavityExpansion { material, speeds, zones, damage, projectile, velocities } => {
             match cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities) {
                 Ok(()) => ExitCode::SUCCESS,
@@ -117,6 +138,49 @@ fn main() -> ExitCode {
             }
         }
     }
+}
+
+fn bench(quick: bool, threads: Option<usize>, out: &std::path::Path) -> Result<(), CelError> {
+    let threads = threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if threads == 0 {
+        return Err(CelError::arg("threads", "must be at least 1"));
+    }
+    let report = cel3d::bench::run(quick, threads, |name| eprintln!("bench: {name} ..."))?;
+    println!(
+        "triad bandwidth {:.2} GB/s ({} threads, {} elements per array)",
+        report.triad_bytes_per_second / 1e9,
+        report.threads,
+        report.triad_elements
+    );
+    println!(
+        "case      cells      steps  wall_s    cell-updates/s  per_thread  B/update  eff_GB/s  of_triad  peak_MiB"
+    );
+    for c in &report.cases {
+        println!(
+            "{:<9} {:>9}  {:>5}  {:>7.3}  {:>12.4e}  {:>10.4e}  {:>8}  {:>8.2}  {:>7.1}%  {:>8.0}",
+            c.name,
+            c.cells,
+            c.steps,
+            c.wall_seconds,
+            c.cell_updates_per_second,
+            c.cell_updates_per_second_per_thread,
+            c.bytes_per_cell_update,
+            c.effective_bandwidth_bytes_per_second / 1e9,
+            100.0 * c.fraction_of_triad_bandwidth,
+            c.peak_memory_bytes as f64 / (1 << 20) as f64
+        );
+        let mut shares: Vec<_> = c.kernel_share.iter().filter(|(_, v)| **v > 0.0).collect();
+        shares.sort_by(|a, b| b.1.total_cmp(a.1));
+        let s: Vec<String> = shares.iter().map(|(k, v)| format!("{k} {:.1}%", 100.0 * *v)).collect();
+        println!("          kernels: {}", s.join(", "));
+    }
+    for s in &report.skipped {
+        println!("{:<9} not run: {}", s.name, s.reason);
+    }
+    let text = serde_json::to_string_pretty(&report).map_err(|e| CelError::arg("out", e.to_string()))?;
+    cel3d::io::atomic_write(out, text.as_bytes())?;
+    eprintln!("wrote {}", out.display());
+    Ok(())
 }
 
 fn cavity_expansion(
