@@ -219,6 +219,17 @@ impl Solver {
 
     /// Advances one cycle with step `dt` (from [`Solver::prepare`], possibly reduced).
     pub fn advance(&mut self, dt: f64) -> Result<()> {
+        if dt == f64::INFINITY && !self.has_mass() {
+            // an argument error, not an instability: the handle stays usable
+            return Err(CelError::arg(
+                "dt_max",
+                format!(
+                    "cycle {}: the grid holds no mass, so it has no stable time step; set the \
+                     control dt_max or step with cel_sim_advance_to",
+                    self.cycle
+                ),
+            ));
+        }
         if !(dt.is_finite() && dt > 0.0) {
             return Err(CelError::new(
                 Status::ErrUnstable,

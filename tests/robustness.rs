@@ -78,3 +78,29 @@ fn output_reads_back_as_documented() {
     assert!(summary["mass_relative_error"].as_f64().unwrap().abs() < 1e-12);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A grid of nothing but void has no stable step of its own: an uncapped step is refused as an
+/// argument error naming the control to set (the handle stays usable), a capped one runs.
+#[test]
+fn void_only_grid_needs_a_step_cap() {
+    let text = r#"
+[grid]
+x = { lo = 0.0, hi = 1.0, cells = 4 }
+y = { lo = 0.0, hi = 1.0, cells = 4 }
+z = { lo = 0.0, hi = 1.0, cells = 4 }
+[[materials]]
+name = "vacuum"
+model = "void"
+[[regions]]
+material = "vacuum"
+shape = "all"
+[run]
+end_time = 1.0
+"#;
+    let (mut sim, _) = cel3d::scene::parse(text, std::path::Path::new("void.toml")).unwrap();
+    sim.initialize().unwrap();
+    let e = sim.step(f64::INFINITY).unwrap_err();
+    assert_eq!(e.status, cel3d::error::Status::ErrArg, "{}", e.message);
+    assert!(e.message.contains("dt_max") && e.message.contains("no mass"), "{}", e.message);
+    assert_eq!(sim.step(1e-3).unwrap(), 1e-3);
+}
