@@ -21,8 +21,6 @@ pub struct Expansion {
     /// Radial stress on the wall (compression positive, viscosity included), Pa, averaged over
     /// the last tenth of the expansion.
     pub wall_stress: f64,
-    /// Wall stress at the checkpoints `ratios` of the cavity radius to its initial radius.
-    pub history: Vec<(f64, f64)>,
     /// Radius of the damaged (D = 1) zone over the cavity radius at the end.
     pub comminuted_ratio: f64,
     /// Radius of the plastic zone over the cavity radius at the end.
@@ -79,8 +77,6 @@ pub fn expand(model: Hjc, speed: f64, opt: Options) -> Expansion {
         (0..=nz).map(|i| 0.5 * (if i > 0 { mass[i - 1] } else { 0.0 } + if i < nz { mass[i] } else { 0.0 })).collect();
     let mut t = 0.0;
     let mut steps = 0;
-    let mut history = Vec::new();
-    let mut next_mark = 1.5;
     let mut tail_sum = 0.0;
     // radial stress (compression positive) extrapolated linearly from the first two zone
     // centres to the wall
@@ -89,15 +85,16 @@ pub fn expand(model: Hjc, speed: f64, opt: Options) -> Expansion {
         let (c0, c1) = (0.5 * (r[0] + r[1]), 0.5 * (r[1] + r[2]));
         s(0) + (s(0) - s(1)) * (c0 - r[0]) / (c1 - c0)
     };
+    // longitudinal sound speed with the compaction stiffness bounded by the elastic stage's
+    // and the dense K1 (for the time step and the linear viscosity)
+    let k_long = k_el.max(model.p.k1) + 4.0 / 3.0 * model.p.shear_modulus;
+    let c_long = |rho: f64| (k_long / rho).sqrt();
     while t < t_end {
-        // time step: sound crossing of the thinnest zone (longitudinal, with the current
-        // compaction stiffness bounded by the elastic one and the dense K1)
+        // time step: sound crossing of the thinnest zone
         let mut dt = f64::INFINITY;
         for z in 0..nz {
-            let k = k_el.max(model.p.k1);
-            let c = ((k + 4.0 / 3.0 * model.p.shear_modulus) / pts[z].density).sqrt();
             let du = (u[z + 1] - u[z]).abs();
-            dt = dt.min((r[z + 1] - r[z]) / (c + 2.0 * du));
+            dt = dt.min((r[z + 1] - r[z]) / (c_long(pts[z].density) + 2.0 * du));
         }
         dt = (0.5 * dt).min(t_end - t).max(1e-15);
         // forces from the zone stresses (tension positive): F_i = -d(power)/d(u_i)
@@ -133,21 +130,11 @@ pub fn expand(model: Hjc, speed: f64, opt: Options) -> Expansion {
             pts[z].step(grad, dt);
             pts[z].density = mass[z] / vol(&r, z);
             let du = 0.5 * (u_old[z + 1] + u[z + 1]) - 0.5 * (u_old[z] + u[z]);
-            q[z] = if du < 0.0 {
-                let k = k_el.max(model.p.k1);
-                let c = ((k + 4.0 / 3.0 * model.p.shear_modulus) / pts[z].density).sqrt();
-                pts[z].density * (du * du + 0.5 * c * -du)
-            } else {
-                0.0
-            };
+            q[z] = if du < 0.0 { pts[z].density * (du * du + 0.5 * c_long(pts[z].density) * -du) } else { 0.0 };
         }
         t += dt;
         steps += 1;
         let a = r[0] / a0;
-        if a >= next_mark {
-            history.push((a, wall(&pts, &q, &r)));
-            next_mark += 0.5;
-        }
         if a > 1.0 + 0.9 * (ratio - 1.0) {
             tail_sum += wall(&pts, &q, &r) * dt;
         }
@@ -159,12 +146,17 @@ pub fn expand(model: Hjc, speed: f64, opt: Options) -> Expansion {
     Expansion {
         speed,
         wall_stress: tail_sum / tail_t,
-        history,
         comminuted_ratio: comminuted / a,
         plastic_ratio: plastic / a,
         zones: nz,
         steps,
     }
+}
+
+/// Forrestal's empirical resistance factor S = 82.6 fc^-0.544 (fc in MPa; Forrestal et al.
+/// 1994): the static resistance is S fc.
+pub fn forrestal_s(fc: f64) -> f64 {
+    82.6 * (fc / 1e6).powf(-0.544)
 }
 
 /// Least-squares fit of sigma = R + B rho0 V^2 to the expansions: (R, B).

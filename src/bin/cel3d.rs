@@ -104,38 +104,21 @@ enum Cmd {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    match cli.cmd {
-        Cmd::Run { scene, out, threads, quiet, cell } => match run(scene, out, threads, quiet, cell) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("cel3d: error: {e}");
-                ExitCode::from(2)
-            }
-        },
-        Cmd::Bench { quick, threads, out } => match bench(quick, threads, &out) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("cel3d: error: {e}");
-                ExitCode::from(2)
-            }
-        },
+    let result = match cli.cmd {
+        Cmd::Run { scene, out, threads, quiet, cell } => run(scene, out, threads, quiet, cell),
+        Cmd::Bench { quick, threads, out } => bench(quick, threads, &out),
         Cmd::CavityExpansion { material, speeds, zones, damage, projectile, velocities } => {
-            match cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("cel3d: error: {e}");
-                    ExitCode::from(2)
-                }
-            }
+            cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities)
         }
         Cmd::MaterialPoint { material, path, confinement, to, steps, rate, out } => {
-            match material_point(&material, &path, confinement, to, steps, rate, &out) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    eprintln!("cel3d: error: {e}");
-                    ExitCode::from(2)
-                }
-            }
+            material_point(&material, &path, confinement, to, steps, rate, &out)
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("cel3d: error: {e}");
+            ExitCode::from(2)
         }
     }
 }
@@ -191,7 +174,7 @@ fn cavity_expansion(
     projectile: Option<Vec<f64>>,
     velocities: &[f64],
 ) -> Result<(), CelError> {
-    use cel3d::cavity::{Options, expand, fit, forrestal_depth};
+    use cel3d::cavity::{Options, expand, fit, forrestal_depth, forrestal_s};
     let m = cel3d::presets::material(material, "target")?;
     let cel3d::materials::Model::Hjc(h) = m.model else {
         return Err(CelError::arg("material", format!("'{material}' is not an HJC material")));
@@ -217,8 +200,7 @@ fn cavity_expansion(
         runs.push(e);
     }
     let (r, b) = fit(h.p.density, &runs);
-    let fc_mpa = h.p.fc / 1e6;
-    let s = 82.6 * fc_mpa.powf(-0.544);
+    let s = forrestal_s(h.p.fc);
     println!(
         "R = {:.4e} Pa = {:.3} fc, B = {b:.3} (fit sigma = R + B rho0 V^2); Forrestal: S fc = {:.4e} Pa (S = {s:.3})",
         r,
