@@ -25,6 +25,10 @@ int main(void) {
   double v3[3] = {0, 0, 0}, lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1}, buf[8];
   int32_t id = -1;
   cel_sim *sim = NULL;
+  double nodes[3] = {0.0, 0.5, 0.4};
+  double seg[4] = {0.0, 1.0, -0.1, 0.1};
+  double hjc[CEL_HJC_PARAMETERS] = {0};
+  double tip[3] = {0, 0, 0}, ax[3] = {0, 0, 1}, vel[3] = {0, 0, 300};
 
   /* creation */
   expect("create with NULL out", cel_sim_create(NULL, NULL), CEL_ERR_NULL, "out_sim");
@@ -42,6 +46,62 @@ int main(void) {
   cel_sim_destroy(NULL);           /* no-op */
   cel_sim_destroy(&sim);           /* *sim == NULL: no-op */
 
+
+  /* every export that takes a handle, with a NULL handle */
+  {
+    int32_t i32 = 0;
+    int64_t i64 = 0, shape[3];
+    cel_summary sm;
+    sm.struct_size = sizeof sm;
+    cel_projectile_state ps;
+    ps.struct_size = sizeof ps;
+    double one = 1.0;
+    expect("set_nodes NULL handle", cel_grid_set_nodes(NULL, 0, nodes, 3), CEL_ERR_NULL, "sim");
+    expect("set_graded NULL handle", cel_grid_set_graded(NULL, 0, seg, 1), CEL_ERR_NULL, "sim");
+    expect("boundary NULL handle", cel_boundary_set(NULL, 0, 0, "outflow"), CEL_ERR_NULL, "sim");
+    expect("add_ideal_gas NULL handle", cel_material_add_ideal_gas(NULL, "g", 1.4, &i32), CEL_ERR_NULL, "sim");
+    expect("add_void NULL handle", cel_material_add_void(NULL, "v", &i32), CEL_ERR_NULL, "sim");
+    expect("add_mie_gruneisen NULL handle", cel_material_add_mie_gruneisen(NULL, "s", 7860, 4600, 2, 0.4, 1.3, 0, 0, &i32), CEL_ERR_NULL, "sim");
+    expect("add_preset NULL handle", cel_material_add_preset(NULL, "rebar-steel", "b", &i32), CEL_ERR_NULL, "sim");
+    expect("add_hjc NULL handle", cel_material_add_hjc(NULL, "c", hjc, CEL_HJC_PARAMETERS, &i32), CEL_ERR_NULL, "sim");
+    expect("set_elastic_plastic NULL handle", cel_material_set_elastic_plastic(NULL, 0, 80e9, 4e8), CEL_ERR_NULL, "sim");
+    expect("set_johnson_cook NULL handle", cel_material_set_johnson_cook(NULL, 0, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 1800, 460), CEL_ERR_NULL, "sim");
+    expect("set_priority NULL handle", cel_material_set_priority(NULL, 0, 1), CEL_ERR_NULL, "sim");
+    expect("fill_all NULL handle", cel_region_fill_all(NULL, 0, 1.0, 1.0, NULL), CEL_ERR_NULL, "sim");
+    expect("fill_box NULL handle", cel_region_fill_box(NULL, 0, lo, hi, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("fill_sphere NULL handle", cel_region_fill_sphere(NULL, 0, lo, 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("fill_cylinder NULL handle", cel_region_fill_cylinder(NULL, 0, lo, hi, 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("fill_fractions NULL handle", cel_region_fill_fractions(NULL, 0, buf, 8, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("deposit NULL handle", cel_region_deposit_energy(NULL, lo, 0.0, 1.0), CEL_ERR_NULL, "sim");
+    expect("velocity_set_radial NULL handle", cel_velocity_set_radial(NULL, lo, -1.0), CEL_ERR_NULL, "sim");
+    expect("field_shape NULL handle", cel_field_shape(NULL, "density", shape), CEL_ERR_NULL, "sim");
+    expect("summary NULL handle", cel_sim_summary(NULL, &sm), CEL_ERR_NULL, "sim");
+    expect("output_write NULL handle", cel_output_write(NULL, "/tmp"), CEL_ERR_NULL, "sim");
+    expect("projectile_set NULL handle", cel_projectile_set(NULL, "ogive", 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_NULL, "sim");
+    expect("set_angular_velocity NULL handle", cel_projectile_set_angular_velocity(NULL, v3), CEL_ERR_NULL, "sim");
+    expect("set_inertia NULL handle", cel_projectile_set_inertia(NULL, 1.0, 1.0), CEL_ERR_NULL, "sim");
+    expect("set_friction NULL handle", cel_projectile_set_friction(NULL, 0.1), CEL_ERR_NULL, "sim");
+    expect("get_state NULL handle", cel_projectile_get_state(NULL, &ps), CEL_ERR_NULL, "sim");
+    expect("checkpoint NULL handle", cel_sim_checkpoint(NULL, "/tmp/x.cel3d"), CEL_ERR_NULL, "sim");
+    expect("set_control NULL handle", cel_sim_set_control(NULL, "cfl", 0.5), CEL_ERR_NULL, "sim");
+    expect("advance_to NULL handle", cel_sim_advance_to(NULL, 1.0, NULL, NULL), CEL_ERR_NULL, "sim");
+    expect("time NULL handle", cel_sim_time(NULL, &one), CEL_ERR_NULL, "sim");
+    expect("cycle NULL handle", cel_sim_cycle(NULL, &i64), CEL_ERR_NULL, "sim");
+    expect("state NULL handle", cel_sim_state(NULL), CEL_ERR_NULL, "sim");
+    cel_view vw;
+    vw.struct_size = sizeof vw;
+    expect("step_max NULL handle", cel_sim_step_max(NULL, 1.0, &one), CEL_ERR_NULL, "sim");
+    expect("stable_dt NULL handle", cel_sim_stable_dt(NULL, &one), CEL_ERR_NULL, "sim");
+    expect("field_view NULL handle", cel_field_view(NULL, "density", &vw), CEL_ERR_NULL, "sim");
+    if (strstr(cel_sim_last_error(NULL), "NULL") == NULL) { printf("FAIL last_error(NULL)\n"); ++failures; }
+    if (cel_has_feature(NULL) != 0 || cel_has_feature("warp-drive") != 0 ||
+        (cel_has_feature("hdf5") != 0 && cel_has_feature("hdf5") != 1) || cel_version_string() == NULL) {
+      printf("FAIL cel_has_feature / cel_version_string\n");
+      ++failures;
+    }
+    expect("restart NULL out", cel_sim_restart("x.cel3d", NULL, NULL), CEL_ERR_NULL, "out_sim");
+  }
+
   cel_config cfg = {sizeof(cel_config), 1, 0};
   if (cel_sim_create(&cfg, &sim) != CEL_OK) { printf("FAIL create: %s\n", cel_last_error()); return 1; }
 
@@ -57,9 +117,7 @@ int main(void) {
   expect("grid NaN bound", cel_grid_set_uniform(sim, 0, NAN, 1, 4), CEL_ERR_ARG, "axis bounds");
   expect("grid hi < lo", cel_grid_set_uniform(sim, 0, 1, 0, 4), CEL_ERR_ARG, "axis bounds");
   expect("grid nodes NULL", cel_grid_set_nodes(sim, 0, NULL, 5), CEL_ERR_NULL, "nodes");
-  double nodes[3] = {0.0, 0.5, 0.4};
   expect("grid nodes decreasing", cel_grid_set_nodes(sim, 0, nodes, 3), CEL_ERR_ARG, "increasing");
-  double seg[4] = {0.0, 1.0, -0.1, 0.1};
   expect("graded negative size", cel_grid_set_graded(sim, 0, seg, 1), CEL_ERR_ARG, "segment");
   expect("boundary unknown kind", cel_boundary_set(sim, 0, 0, "sticky"), CEL_ERR_UNKNOWN, "sticky");
   expect("boundary side 2", cel_boundary_set(sim, 0, 2, "outflow"), CEL_ERR_ARG, "side");
@@ -85,7 +143,6 @@ int main(void) {
   expect("jc melt below room", cel_material_set_johnson_cook(sim, steel, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 200, 460), CEL_ERR_ARG, "melt_temperature");
   expect("jc unknown id", cel_material_set_johnson_cook(sim, 99, 80e9, 1e8, 1e8, 0.3, 0.01, 1.0, 1.0, 300, 1800, 460), CEL_ERR_UNKNOWN, "material");
   /* HJC concrete: parameter array from a preset, then ill-posed edits */
-  double hjc[CEL_HJC_PARAMETERS];
   expect("hjc preset unknown", cel_hjc_preset_parameters("hjc-99mpa", hjc, CEL_HJC_PARAMETERS), CEL_ERR_UNKNOWN, "hjc-99mpa");
   expect("hjc preset not hjc", cel_hjc_preset_parameters("air", hjc, CEL_HJC_PARAMETERS), CEL_ERR_ARG, "not an HJC preset");
   expect("hjc preset NULL out", cel_hjc_preset_parameters("hjc-48mpa", NULL, CEL_HJC_PARAMETERS), CEL_ERR_NULL, "params");
@@ -109,7 +166,6 @@ int main(void) {
   expect("hjc valid", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_OK, NULL);
   expect("strength on hjc", cel_material_set_elastic_plastic(sim, conc, 80e9, 400e6), CEL_ERR_ARG, "HJC");
   /* rigid projectile */
-  double tip[3] = {0, 0, 0}, ax[3] = {0, 0, 1}, vel[3] = {0, 0, 300};
   expect("projectile friction before set", cel_projectile_set_friction(sim, 0.1), CEL_ERR_WRONG_STATE, "cel_projectile_set");
   expect("projectile NULL nose", cel_projectile_set(sim, NULL, 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_NULL, "nose");
   expect("projectile unknown nose", cel_projectile_set(sim, "conical", 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_UNKNOWN, "conical");
@@ -122,6 +178,28 @@ int main(void) {
   pst.struct_size = sizeof pst;
   expect("projectile state before initialize", cel_projectile_get_state(sim, &pst), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
   expect("boundary wall ok", cel_boundary_set(sim, 2, 0, "wall"), CEL_OK, NULL);
+  expect("angular velocity before set", cel_projectile_set_angular_velocity(sim, v3), CEL_ERR_WRONG_STATE, "cel_projectile_set");
+  expect("inertia before set", cel_projectile_set_inertia(sim, 1.0, 1.0), CEL_ERR_WRONG_STATE, "cel_projectile_set");
+  {
+    cel_sim *p = NULL;
+    double wnan[3] = {0, NAN, 0};
+    expect("second handle", cel_sim_create(&cfg, &p), CEL_OK, NULL);
+    expect("projectile ok", cel_projectile_set(p, "ogive", 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_OK, NULL);
+    expect("angular velocity NaN", cel_projectile_set_angular_velocity(p, wnan), CEL_ERR_ARG, "omega");
+    expect("angular velocity NULL", cel_projectile_set_angular_velocity(p, NULL), CEL_ERR_NULL, "omega");
+    expect("inertia negative", cel_projectile_set_inertia(p, -1.0, 1.0), CEL_ERR_ARG, "axial");
+    expect("inertia NaN", cel_projectile_set_inertia(p, 1.0, NAN), CEL_ERR_ARG, "transverse");
+    expect("friction negative", cel_projectile_set_friction(p, -0.1), CEL_ERR_ARG, "mu");
+    expect("initialize without void", cel_sim_initialize(p), CEL_ERR_WRONG_STATE, "axis");
+    cel_sim_destroy(&p);
+  }
+  expect("void NULL name", cel_material_add_void(sim, NULL, &id), CEL_ERR_NULL, "name");
+  expect("void NULL id", cel_material_add_void(sim, "empty", NULL), CEL_ERR_NULL, "id");
+  expect("radial NULL centre", cel_velocity_set_radial(sim, NULL, -1.0), CEL_ERR_NULL, "centre");
+  expect("radial NaN speed", cel_velocity_set_radial(sim, lo, NAN), CEL_ERR_ARG, "speed");
+  expect("cycle before initialize", cel_sim_cycle(sim, (int64_t *)buf), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
+  expect("checkpoint before initialize", cel_sim_checkpoint(sim, "/tmp/cel3d_never.cel3d"), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
+  if (cel_sim_state(sim) != 0) { printf("FAIL state not describing\n"); ++failures; }
 
   /* regions */
   expect("fill unknown material", cel_region_fill_all(sim, 9, 1.0, 1.0, NULL), CEL_ERR_UNKNOWN, "material");
@@ -177,11 +255,103 @@ int main(void) {
     printf("FAIL version macros\n");
     ++failures;
   }
+  /* running-phase calls of the remaining exports */
+  {
+    int64_t cyc = -1;
+    /* host-controlled stepping and views */
+    double sdt = -1, taken = -1;
+    cel_view vw;
+    vw.struct_size = sizeof vw;
+    expect("stable_dt NULL out", cel_sim_stable_dt(sim, NULL), CEL_ERR_NULL, "dt");
+    expect("stable_dt ok", cel_sim_stable_dt(sim, &sdt), CEL_OK, NULL);
+    expect("step_max zero", cel_sim_step_max(sim, 0.0, &taken), CEL_ERR_ARG, "dt_max");
+    expect("step_max NaN", cel_sim_step_max(sim, NAN, &taken), CEL_ERR_ARG, "dt_max");
+    expect("step_max negative", cel_sim_step_max(sim, -1.0, &taken), CEL_ERR_ARG, "dt_max");
+    expect("view NULL out", cel_field_view(sim, "density", NULL), CEL_ERR_NULL, "view");
+    expect("view NULL name", cel_field_view(sim, NULL, &vw), CEL_ERR_NULL, "name");
+    expect("view computed field", cel_field_view(sim, "sie", &vw), CEL_ERR_UNKNOWN, "cel_field_read");
+    expect("view unknown field", cel_field_view(sim, "densty", &vw), CEL_ERR_UNKNOWN, "densty");
+    vw.struct_size = 0;
+    expect("view struct_size 0", cel_field_view(sim, "density", &vw), CEL_ERR_ARG, "struct_size");
+    vw.struct_size = sizeof vw;
+    expect("view ok", cel_field_view(sim, "density", &vw), CEL_OK, NULL);
+    expect("read for the view", cel_field_read(sim, "density", buf, 8), CEL_OK, NULL);
+    if (vw.shape[0] != 2 || vw.location != 0 || vw.data[0] != buf[0]) { printf("FAIL view contents\n"); ++failures; }
+    expect("cycle NULL out", cel_sim_cycle(sim, NULL), CEL_ERR_NULL, "cycle");
+    expect("cycle ok", cel_sim_cycle(sim, &cyc), CEL_OK, NULL);
+    if (cyc != 1 || cel_sim_state(sim) != 1) { printf("FAIL cycle %lld / state %d\n", (long long)cyc, cel_sim_state(sim)); ++failures; }
+    expect("radial after initialize", cel_velocity_set_radial(sim, lo, -1.0), CEL_ERR_WRONG_STATE, "before cel_sim_initialize");
+    expect("void after initialize", cel_material_add_void(sim, "empty", &id), CEL_ERR_WRONG_STATE, "before cel_sim_initialize");
+    expect("projectile state without projectile", cel_projectile_get_state(sim, &pst), CEL_ERR_WRONG_STATE, "projectile");
+    /* checkpoint and restart */
+    const char *ck = "cel3d_bad_input.cel3d";
+    expect("checkpoint NULL path", cel_sim_checkpoint(sim, NULL), CEL_ERR_NULL, "path");
+    expect("checkpoint empty path", cel_sim_checkpoint(sim, ""), CEL_ERR_ARG, "path");
+    expect("checkpoint unwritable", cel_sim_checkpoint(sim, "/nonexistent-dir/x.cel3d"), CEL_ERR_IO, "nonexistent-dir");
+    expect("checkpoint ok", cel_sim_checkpoint(sim, ck), CEL_OK, NULL);
+    cel_sim *r = NULL;
+    expect("restart NULL path", cel_sim_restart(NULL, NULL, &r), CEL_ERR_NULL, "path");
+    expect("restart missing file", cel_sim_restart("no-such-checkpoint.cel3d", NULL, &r), CEL_ERR_IO, "no-such-checkpoint");
+    cel_config badcfg = {sizeof(cel_config), -1, 0};
+    expect("restart bad config", cel_sim_restart(ck, &badcfg, &r), CEL_ERR_ARG, "threads");
+    FILE *f = fopen("cel3d_bad_input_truncated.cel3d", "wb");
+    if (f) { fwrite("CEL3DCKP\1\0\0\0", 1, 12, f); fclose(f); }
+    expect("restart truncated", cel_sim_restart("cel3d_bad_input_truncated.cel3d", NULL, &r), CEL_ERR_IO, "not a usable checkpoint");
+    if (r != NULL) { printf("FAIL out_sim not NULL after a failed restart\n"); ++failures; }
+    remove("cel3d_bad_input_truncated.cel3d");
+    expect("restart ok", cel_sim_restart(ck, &cfg, &r), CEL_OK, NULL);
+    int64_t rc = -1;
+    double rt = -1, t0 = -2;
+    cel_sim_cycle(r, &rc);
+    cel_sim_time(r, &rt);
+    cel_sim_time(sim, &t0);
+    if (rc != cyc || rt != t0) { printf("FAIL restart gives cycle %lld t %g\n", (long long)rc, rt); ++failures; }
+    expect("restarted step", cel_sim_step(r, NULL), CEL_OK, NULL);
+    cel_sim_destroy(&r);
+    remove(ck);
+  }
+
+  /* calls after an error: a handle driven unstable (CFL 5 from the first step) is poisoned */
+  {
+    cel_sim *u = NULL;
+    int32_t gas = -1, st = CEL_OK;
+    double o[3] = {0, 0, 0};
+    expect("unstable handle", cel_sim_create(&cfg, &u), CEL_OK, NULL);
+    for (int d = 0; d < 3; ++d) cel_grid_set_uniform(u, d, 0.0, 1.2, 8);
+    cel_material_add_ideal_gas(u, "gas", 1.4, &gas);
+    cel_region_fill_all(u, gas, 1.0, 1e-6, NULL);
+    cel_region_deposit_energy(u, o, 0.0, 0.1);
+    expect("cfl 5 refused", cel_sim_set_control(u, "cfl", 5.0), CEL_ERR_ARG, "cfl_unchecked");
+    expect("cfl_unchecked", cel_sim_set_control(u, "cfl_unchecked", 1.0), CEL_OK, NULL);
+    expect("cfl 5", cel_sim_set_control(u, "cfl", 5.0), CEL_OK, NULL);
+    expect("first step at cfl", cel_sim_set_control(u, "dt_initial_fraction", 1.0), CEL_OK, NULL);
+    expect("unstable initialize", cel_sim_initialize(u), CEL_OK, NULL);
+    int n = 0;
+    while (n < 10 && (st = cel_sim_step(u, NULL)) == CEL_OK) ++n;
+    expect("goes unstable", st, CEL_ERR_UNSTABLE, "cell (");
+    if (strstr(cel_sim_last_error(u), "field '") == NULL || strstr(cel_sim_last_error(u), "cycle ") == NULL) {
+      printf("FAIL unstable message lacks field/cycle: %s\n", cel_sim_last_error(u));
+      ++failures;
+    }
+    expect("step after error", cel_sim_step(u, NULL), CEL_ERR_POISONED, "poisoned");
+    expect("field_read after error", cel_field_read(u, "density", buf, 8), CEL_ERR_POISONED, "poisoned");
+    expect("output after error", cel_output_write(u, "cel3d_never_written"), CEL_ERR_POISONED, "poisoned");
+    expect("checkpoint after error", cel_sim_checkpoint(u, "cel3d_never.cel3d"), CEL_ERR_POISONED, "poisoned");
+    cel_summary us;
+    us.struct_size = sizeof us;
+    expect("summary after error", cel_sim_summary(u, &us), CEL_ERR_POISONED, "poisoned");
+    expect("advance after error", cel_sim_advance_to(u, 1.0, NULL, NULL), CEL_ERR_POISONED, "poisoned");
+    if (cel_sim_state(u) != 2) { printf("FAIL state after error %d\n", cel_sim_state(u)); ++failures; }
+    cel_sim_destroy(&u);
+    cel_sim_destroy(&u); /* second destroy through the cleared pointer: no-op */
+  }
+
   /* the handle is still usable after all that */
   double t = -1;
   expect("time ok", cel_sim_time(sim, &t), CEL_OK, NULL);
   cel_sim_destroy(&sim);
   if (sim != NULL) { printf("FAIL destroy did not clear the pointer\n"); ++failures; }
+  cel_sim_destroy(&sim); /* second destroy through the cleared pointer: no-op */
   printf("%d failures\n", failures);
   return failures == 0 ? 0 : 1;
 }

@@ -3,6 +3,7 @@
 ! planes, to t = 1 (exact shock radius 1). Checks mass (1e-12, round-off) and total energy (0.5%)
 ! conservation and the shock radius along the x axis from the half-height of the density jump,
 ! within 2 cells (the half-height of a shock smeared over ~3 cells is uncertain by that much).
+! Half way the run is checkpointed, the handle destroyed and the run restarted from the file.
 program sedov
   use, intrinsic :: iso_c_binding
   use cel3d
@@ -13,6 +14,7 @@ program sedov
   integer(c_int64_t) :: shape(3), n
   integer :: d, i, ipk
   real(c_double), allocatable :: rho(:, :, :)
+  real(c_double), pointer :: view(:, :, :)
   real(c_double) :: h, half, r_shock, x0, x1
   character(len=16) :: arg
 
@@ -32,11 +34,22 @@ program sedov
   call check(cel_region_deposit_energy(sim, [0d0, 0d0, 0d0], 0d0, 0.851072d0 / 8), 'deposit')
   call check(cel_sim_initialize(sim), 'initialize')
   call check(cel_sim_summary(sim, s0), 'summary')
+  ! half way: checkpoint, drop the handle, continue from the file (bit for bit, tests/checkpoint.rs)
+  call check(cel_sim_advance_to(sim, 0.5d0, c_null_funptr, c_null_ptr), 'advance_to')
+  call check(cel_sim_checkpoint(sim, 'sedov_fortran.cel3d'), 'checkpoint')
+  call cel_sim_destroy(sim)
+  call check(cel_sim_restart('sedov_fortran.cel3d', sim, threads=0), 'restart')
+  open(newunit=i, file='sedov_fortran.cel3d', status='old')
+  close(i, status='delete')
   call check(cel_sim_advance_to(sim, 1d0, c_null_funptr, c_null_ptr), 'advance_to')
   call check(cel_sim_summary(sim, s1), 'summary')
   call check(cel_field_shape(sim, 'density', shape), 'field_shape')
   allocate(rho(shape(1), shape(2), shape(3)))
   call check(cel_field_read(sim, 'density', rho), 'field_read')
+  ! the same field through a zero-copy view must hold the same values
+  call check(cel_field_view_f(sim, 'density', view), 'field_view')
+  if (size(view, 1) /= size(rho, 1) .or. size(view, 2) /= size(rho, 2) .or. size(view, 3) /= size(rho, 3)) stop 7
+  if (any(view /= rho)) stop 8
 
   ! half-height of the jump along the first row of cells (x axis), outward from the peak
   ipk = maxloc(rho(:, 1, 1), 1)

@@ -55,6 +55,18 @@ module cel3d
      real(c_double) :: end_time = 0
   end type cel_projectile_state
 
+  ! Zero-copy view of a stored field (cel_field_view); use cel_field_view_f for a pointer array.
+  type, bind(C) :: cel_view
+     integer(c_int64_t) :: struct_size = 128
+     type(c_ptr) :: data = c_null_ptr
+     integer(c_int64_t) :: shape(3) = 0
+     integer(c_int64_t) :: strides(3) = 0
+     type(c_ptr) :: base = c_null_ptr
+     integer(c_int64_t) :: padded(3) = 0
+     integer(c_int64_t) :: offset(3) = 0
+     integer(c_int32_t) :: location = 0
+  end type cel_view
+
   interface
      function cel_version() bind(C, name="cel_version") result(v)
        import :: c_int32_t
@@ -352,10 +364,43 @@ module cel3d
        integer(c_int64_t), value :: len
        integer(c_int32_t) :: st
      end function
+     function c_cel_field_view(sim, name, view) bind(C, name="cel_field_view") result(st)
+       import :: c_ptr, c_char, c_int32_t, cel_view
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: name
+       type(cel_view), intent(inout) :: view
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_step_max(sim, dt_max, dt_taken) bind(C, name="cel_sim_step_max") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), value :: dt_max
+       real(c_double), intent(out) :: dt_taken
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_stable_dt(sim, dt) bind(C, name="cel_sim_stable_dt") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       real(c_double), intent(out) :: dt
+       integer(c_int32_t) :: st
+     end function
      function cel_sim_summary(sim, out) bind(C, name="cel_sim_summary") result(st)
        import :: c_ptr, c_int32_t, cel_summary
        type(c_ptr), value :: sim
        type(cel_summary), intent(inout) :: out
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_sim_checkpoint(sim, path) bind(C, name="cel_sim_checkpoint") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: path
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_sim_restart(path, config, sim) bind(C, name="cel_sim_restart") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       character(kind=c_char), dimension(*), intent(in) :: path
+       type(c_ptr), value :: config
+       type(c_ptr), intent(out) :: sim
        integer(c_int32_t) :: st
      end function
      function c_cel_output_write(sim, dir) bind(C, name="cel_output_write") result(st)
@@ -539,10 +584,50 @@ contains
     st = c_cel_field_read(sim, trim(name) // c_null_char, buffer, int(size(buffer), c_int64_t))
   end function
 
+  !> Zero-copy, read-only view of a stored field as a pointer over the interior: (nx, ny, nz)
+  !> for cell fields, (nx+1, ny+1, nz+1) for the node velocities. Valid until the next step,
+  !> restart or destroy; nullified on failure.
+  function cel_field_view_f(sim, name, view) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: name
+    real(c_double), pointer, intent(out) :: view(:, :, :)
+    integer(c_int32_t) :: st
+    type(cel_view) :: v
+    real(c_double), pointer :: full(:, :, :)
+    integer(c_int64_t) :: a(3), b(3)
+    nullify(view)
+    st = c_cel_field_view(sim, trim(name) // c_null_char, v)
+    if (st /= CEL_OK) return
+    call c_f_pointer(v%base, full, v%padded)
+    a = v%offset + 1
+    b = v%offset + v%shape
+    view => full(a(1):b(1), a(2):b(2), a(3):b(3))
+  end function
+
   function cel_output_write(sim, dir) result(st)
     type(c_ptr), intent(in) :: sim
     character(len=*), intent(in) :: dir
     integer(c_int32_t) :: st
     st = c_cel_output_write(sim, trim(dir) // c_null_char)
+  end function
+
+  !> Writes a checkpoint of a running handle (the complete state; see cel_sim_restart).
+  function cel_sim_checkpoint(sim, path) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: path
+    integer(c_int32_t) :: st
+    st = c_cel_sim_checkpoint(sim, trim(path) // c_null_char)
+  end function
+
+  !> Creates a running handle from a checkpoint; threads as for cel_sim_create.
+  function cel_sim_restart(path, sim, threads) result(st)
+    character(len=*), intent(in) :: path
+    type(c_ptr), intent(out) :: sim
+    integer, intent(in), optional :: threads
+    integer(c_int32_t) :: st
+    type(cel_config), target :: cfg
+    cfg%struct_size = 24
+    if (present(threads)) cfg%threads = threads
+    st = c_cel_sim_restart(trim(path) // c_null_char, c_loc(cfg), sim)
   end function
 end module cel3d

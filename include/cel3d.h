@@ -112,6 +112,30 @@ typedef struct {
   double dt;
 } cel_summary;
 
+// A zero-copy view of a stored field (`cel_field_view`). Element (i, j, k) of the interior,
+// 0 <= i < shape[0] etc., is `data[i * strides[0] + j * strides[1] + k * strides[2]]`. The
+// memory stays the library's: read only, valid until the next step, restart or destroy of
+// the handle. `base`, `padded` and `offset` describe the whole padded array (ghost layers
+// included), for Fortran's `c_f_pointer` (`cel_field_view_f` in the module does that).
+typedef struct {
+  // `sizeof(cel_view)` as compiled by the caller.
+  int64_t struct_size;
+  // First interior value.
+  const double *data;
+  // Interior extent: cells for a cell field, cells + 1 for a node field.
+  int64_t shape[3];
+  // Element strides per axis (x is 1).
+  int64_t strides[3];
+  // Start of the padded array.
+  const double *base;
+  // Padded extent per axis.
+  int64_t padded[3];
+  // Index of the first interior element per axis inside the padded array (0-based).
+  int64_t offset[3];
+  // 0 = cell-centred, 1 = node-centred.
+  int32_t location;
+} cel_view;
+
 // Readout of the projectile. Set `struct_size = sizeof(cel_projectile_state)` before the call.
 typedef struct {
   // `sizeof(cel_projectile_state)` as compiled by the caller (in).
@@ -356,6 +380,13 @@ int32_t cel_sim_summary(const cel_sim *sim, cel_summary *out);
 // temporary name and renamed, so a crash never leaves a half-written file.
 int32_t cel_output_write(cel_sim *sim, const char *dir);
 
+// Fills `*view` with a zero-copy read-only view of field `name` (running state): "density",
+// "pressure", "sound_speed" (cell, mixture), "velocity_x|y|z" (node-centred: the solver's own
+// nodal velocities) and "volume_fraction/<material>" (multi-material scenes). Fields that are
+// computed when read (e.g. "sie", damage) are not viewable: `CEL_ERR_UNKNOWN`, use
+// `cel_field_read`. Set `view->struct_size`. Valid until the next step, restart or destroy.
+int32_t cel_field_view(const cel_sim *sim, const char *name, cel_view *view);
+
 // Declares the rigid projectile: nose `"ogive"` (caliber-radius-head `crh`, nose length
 // d sqrt(crh - 1/4)), `"hemisphere"` or `"flat"` (`crh` ignored); shank diameter (m), total
 // length (m), mass (kg); nose tip position `tip[3]` (m), unit-or-not axis `axis[3]` (tail to
@@ -392,6 +423,18 @@ int32_t cel_projectile_get_state(const cel_sim *sim, cel_projectile_state *out);
 // `cel_last_error()`. Free with `cel_sim_destroy`.
 int32_t cel_sim_create(const cel_config *config, cel_sim **out_sim);
 
+// Writes a checkpoint of a running handle to `path` (UTF-8): the complete state, so that
+// `cel_sim_restart` continues the run bit for bit. Written to a temporary name, flushed and
+// renamed, so a crash never leaves a partial checkpoint under `path`. Format: docs/OUTPUT.md.
+int32_t cel_sim_checkpoint(cel_sim *sim, const char *path);
+
+// Creates a running handle from a checkpoint written by `cel_sim_checkpoint` (or the runner's
+// `--checkpoint-every`) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
+// memory budget as for `cel_sim_create` (results do not depend on the thread count). A
+// truncated, damaged or foreign file is rejected (`CEL_ERR_IO`, nothing loaded, `*out_sim`
+// NULL). Free with `cel_sim_destroy`.
+int32_t cel_sim_restart(const char *path, const cel_config *config, cel_sim **out_sim);
+
 // Destroys a handle and sets `*sim` to NULL. Accepts NULL and `*sim == NULL` (no-op).
 void cel_sim_destroy(cel_sim **sim);
 
@@ -403,7 +446,8 @@ const char *cel_sim_last_error(const cel_sim *sim);
 // Sets a numerical control before `cel_sim_initialize`. Names: "cfl" (0-1, default 0.5),
 // "dt_growth" (>= 1, default 1.1), "dt_initial_fraction" (default 0.1), "dt_min_fraction"
 // (collapse threshold, default 1e-6), "dt_max" (s), "viscosity_quadratic" (default 1.0),
-// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1),
+// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1), "cfl_unchecked"
+// (1 accepts cfl >= 1, for scenes built to go unstable; default 0),
 // "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 // "history_every" (cycles between history rows, >= 1, default 1).
 int32_t cel_sim_set_control(cel_sim *sim, const char *name, double value);
@@ -417,6 +461,15 @@ int32_t cel_sim_initialize(cel_sim *sim);
 // and field, and the handle is poisoned (its fields stay as they were after the last good
 // step is not guaranteed: write output only from healthy handles).
 int32_t cel_sim_step(cel_sim *sim, double *dt_taken);
+
+// Takes one step no longer than `dt_max` (s, > 0; the host's cap: its own stability limit,
+// output or coupling times). `dt_taken` (may be NULL) receives the step taken, which is the
+// smaller of `dt_max` and the stable step (`cel_sim_stable_dt`). Errors as `cel_sim_step`.
+int32_t cel_sim_step_max(cel_sim *sim, double dt_max, double *dt_taken);
+
+// The step (s) the next uncapped `cel_sim_step` would take: CFL on the current state, the
+// growth limit and the `dt_max` control; nothing is advanced. Running state.
+int32_t cel_sim_stable_dt(cel_sim *sim, double *dt);
 
 // Steps until the simulated time reaches `t_end` (s), landing on it exactly. `progress` may
 // be NULL; `user` is passed through. Returns `CEL_WARN_END_TIME` if `t_end` is not later than

@@ -52,6 +52,9 @@ pub struct Controls {
     pub viscosity: ViscosityCoefficients,
     /// Return the kinetic energy lost by the momentum remap to internal energy.
     pub kinetic_energy_fix: bool,
+    /// Accept a CFL number of 1 or more (control `cfl_unchecked`): only for building scenes
+    /// that must go unstable (the health-check tests); off by default.
+    pub cfl_unchecked: bool,
 }
 
 impl Default for Controls {
@@ -64,6 +67,7 @@ impl Default for Controls {
             dt_max: f64::INFINITY,
             viscosity: ViscosityCoefficients::default(),
             kinetic_energy_fix: true,
+            cfl_unchecked: false,
         }
     }
 }
@@ -109,6 +113,11 @@ pub struct Solver {
     pub energy_unbalanced: f64,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
+    /// True when the mixture arrays (density, pressure, sound speed, deviatoric stress) belong
+    /// to the current state: set by [`Solver::update_eos`] at the end of every cycle (so fields
+    /// read, written or viewed between cycles are current), cleared when a cycle starts, and
+    /// `prepare` does not recompute them while set (one eos pass per cycle either way).
+    pub eos_fresh: bool,
 }
 
 macro_rules! timed {
@@ -155,6 +164,7 @@ impl Solver {
 
     /// Mixture density/pressure/sound speed of the interior, ghosts refreshed.
     pub fn update_eos(&mut self) {
+        self.eos_fresh = true;
         let f = &mut self.fields;
         let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
         eos::update(
@@ -192,7 +202,9 @@ impl Solver {
         if !self.has_mass() {
             return self.controls.dt_max;
         }
-        timed!(self, 0, self.update_eos());
+        if !self.eos_fresh {
+            timed!(self, 0, self.update_eos());
+        }
         timed!(self, 1, {
             let f = &mut self.fields;
             viscosity::update(
@@ -237,12 +249,14 @@ impl Solver {
             ));
         }
         if self.has_mass() {
+            self.eos_fresh = false;
             self.lagrange(dt);
             self.remap();
             if self.projectile.is_some() {
                 timed!(self, 10, self.move_projectile(dt));
             }
             timed!(self, 8, self.check(dt))?;
+            timed!(self, 0, self.update_eos());
         }
         std::mem::swap(&mut self.fields.velocity0, &mut self.fields.velocity1);
         if self.dt_first == 0.0 {

@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod cavity;
+pub mod checkpoint;
 pub mod driver;
 pub mod error;
 pub mod ffi;

@@ -31,11 +31,17 @@ pub struct GradedSegment {
     pub size_end: f64,
 }
 
+/// Most cells one axis may have (2^24; a grid's total is bounded by the memory check).
+pub const MAX_CELLS_PER_AXIS: usize = 1 << 24;
+
 impl Axis {
     /// `cells` equal cells on `[lo, hi]`.
     pub fn uniform(lo: f64, hi: f64, cells: usize) -> Result<Axis> {
         if cells == 0 {
             return Err(CelError::arg("cells", "must be at least 1"));
+        }
+        if cells > MAX_CELLS_PER_AXIS {
+            return Err(CelError::arg("cells", format!("at most {MAX_CELLS_PER_AXIS} per axis, got {cells}")));
         }
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
             return Err(CelError::arg("axis bounds", format!("need finite lo < hi, got [{lo}, {hi}]")));
@@ -55,6 +61,7 @@ impl Axis {
         let mut nodes = vec![segments[0].start];
         for (s_idx, s) in segments.iter().enumerate() {
             let ok = s.start.is_finite()
+                && s.end.is_finite()
                 && s.end > s.start
                 && s.size_start > 0.0
                 && s.size_end > 0.0
@@ -78,7 +85,14 @@ impl Axis {
             }
             let len = s.end - s.start;
             // Geometric sizes h_i = h0 r^i; choose n from the mean size, then fit r exactly.
-            let n = ((2.0 * len / (s.size_start + s.size_end)).round() as usize).max(1);
+            let n_real = (2.0 * len / (s.size_start + s.size_end)).round();
+            if !(n_real <= (MAX_CELLS_PER_AXIS - (nodes.len() - 1)) as f64) {
+                return Err(CelError::arg(
+                    "segments",
+                    format!("segment {s_idx}: {n_real:e} cells would exceed {MAX_CELLS_PER_AXIS} on the axis"),
+                ));
+            }
+            let n = (n_real as usize).max(1);
             let sizes = geometric_sizes(len, n, s.size_end / s.size_start);
             let mut x = s.start;
             for (i, h) in sizes.iter().enumerate() {

@@ -531,7 +531,7 @@ pub struct Flight {
     pub filter_hz: f64,
     /// Filter state (output, its rate).
     pub filtered: f64,
-    filtered_rate: f64,
+    pub(crate) filtered_rate: f64,
     /// Deceleration along `dir` in the last step (raw), m/s^2.
     pub deceleration: f64,
     /// Deepest nose-tip depth below the face, m.

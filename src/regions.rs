@@ -44,6 +44,21 @@ fn check_point(name: &str, p: [f64; 3]) -> Result<()> {
 }
 
 impl Shape {
+    /// Axis-aligned bounds (a loose box for a cylinder); None for `All` and `Fractions`.
+    pub fn bounds(&self) -> Option<([f64; 3], [f64; 3])> {
+        match self {
+            Shape::All | Shape::Fractions(_) => None,
+            Shape::Box { lo, hi } => Some((*lo, *hi)),
+            Shape::Sphere { centre, radius } => {
+                Some((std::array::from_fn(|d| centre[d] - radius), std::array::from_fn(|d| centre[d] + radius)))
+            }
+            Shape::Cylinder { base, axis, radius } => Some((
+                std::array::from_fn(|d| base[d].min(base[d] + axis[d]) - radius),
+                std::array::from_fn(|d| base[d].max(base[d] + axis[d]) + radius),
+            )),
+        }
+    }
+
     /// Validates the parameters (finite, positive sizes, non-empty box).
     pub fn validate(&self, interior_cells: Option<usize>) -> Result<()> {
         match self {

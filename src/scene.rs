@@ -207,6 +207,52 @@ fn scene_err(path: &Path, msg: impl std::fmt::Display) -> CelError {
     CelError::new(Status::ErrScene, format!("{}: {msg}", path.display()))
 }
 
+/// A scene error about `what` ("regions[1]", "grid.x", "controls.cfl", "materials[0]"), with
+/// the line of the key it concerns (named by `what` or by the message's `argument 'key'` /
+/// `needs key`) or else of the table: `file:line: what: message`.
+fn scene_err_at(path: &Path, text: &str, what: &str, msg: &str) -> CelError {
+    match locate(text, what, msg) {
+        Some(line) => CelError::new(Status::ErrScene, format!("{}:{line}: {what}: {msg}", path.display())),
+        None => scene_err(path, format!("{what}: {msg}")),
+    }
+}
+
+/// 1-based line of the table (and key) an error names; see [`scene_err_at`].
+fn locate(text: &str, what: &str, msg: &str) -> Option<usize> {
+    let (table, index, mut key) = match what.split_once('[') {
+        Some((t, rest)) => {
+            let (i, tail) = rest.split_once(']')?;
+            (t, i.parse::<usize>().ok()?, tail.strip_prefix('.').map(str::to_string))
+        }
+        None => match what.split_once('.') {
+            Some((t, k)) => (t, 0, Some(k.to_string())),
+            None => (what, 0, None),
+        },
+    };
+    let quoted = |after: &str| -> Option<String> {
+        let rest = msg.split(after).nth(1)?;
+        let k: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+        (!k.is_empty()).then_some(k)
+    };
+    if key.is_none() {
+        key = quoted("argument '").or_else(|| quoted("needs "));
+    }
+    let lines: Vec<&str> = text.lines().collect();
+    let is_header = |l: &str| {
+        let l = l.split('#').next().unwrap_or("").trim();
+        l == format!("[[{table}]]") || l == format!("[{table}]")
+    };
+    let start = lines.iter().enumerate().filter(|(_, l)| is_header(l)).nth(index).map(|(i, _)| i)?;
+    let end = (start + 1..lines.len()).find(|&i| lines[i].trim_start().starts_with('[')).unwrap_or(lines.len());
+    let key_line = key.and_then(|k| {
+        (start + 1..end).find(|&i| {
+            let l = lines[i].trim_start();
+            l.strip_prefix(k.as_str()).is_some_and(|r| r.trim_start().starts_with('='))
+        })
+    });
+    Some(key_line.unwrap_or(start) + 1)
+}
+
 /// Parses a scene file into a described (not yet initialised) simulation and its run spec.
 pub fn load(path: &Path) -> Result<(Simulation, RunSpec)> {
     let text = std::fs::read_to_string(path).map_err(|e| CelError::io(path, e))?;
@@ -229,7 +275,8 @@ pub fn load_scaled(path: &Path, cell: Option<f64>) -> Result<(Simulation, RunSpe
 /// See [`load_scaled`].
 pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simulation, RunSpec)> {
     let f: SceneFile = toml::from_str(text).map_err(|e| scene_err(path, e))?;
-    let ctx = |what: String| move |e: CelError| scene_err(path, format!("{what}: {}", e.message));
+    let ctx = |what: String| move |e: CelError| scene_err_at(path, text, &what, &e.message);
+    let at = |what: &str, msg: String| scene_err_at(path, text, what, &msg);
     let mut sim = Simulation::new();
     let factor = match (cell, f.grid.cell) {
         (None, _) => 1.0,
@@ -276,14 +323,14 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
             let name = v.as_ref().or(b.default.as_ref());
             if let Some(n) = name {
                 let kind = BoundaryKind::from_name(n)
-                    .ok_or_else(|| scene_err(path, format!("boundaries: unknown kind '{n}' (symmetry, outflow)")))?;
+                    .ok_or_else(|| at("boundaries", format!("unknown kind '{n}' (symmetry, outflow)")))?;
                 sim.set_boundary(d, side, kind).map_err(ctx("boundaries".into()))?;
             }
         }
     }
     for (i, m) in f.materials.iter().enumerate() {
         let what = format!("materials[{i}] ('{}')", m.name);
-        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: needs {key}")));
+        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("needs {key}")));
         let mut mat = match (m.model.as_deref(), m.preset.as_deref()) {
             (Some("ideal_gas"), None) => Material::ideal_gas(&m.name, need(m.gamma, "gamma")?),
             (Some("void"), None) => Material::void(&m.name),
@@ -300,11 +347,9 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                 },
             ),
             (Some("hjc"), None) => {
-                let t = m
-                    .hjc
-                    .as_ref()
-                    .ok_or_else(|| scene_err(path, format!("{what}: model 'hjc' needs a [materials.hjc] table")))?;
-                Material::hjc(&m.name, hjc_params(t).map_err(|e| scene_err(path, format!("{what}: hjc: {e}")))?)
+                let t =
+                    m.hjc.as_ref().ok_or_else(|| at(&what, format!("model 'hjc' needs a [materials.hjc] table")))?;
+                Material::hjc(&m.name, hjc_params(t).map_err(|e| at(&what, format!("hjc: {e}")))?)
             }
             (None, Some(p)) => crate::presets::material(p, &m.name),
             (Some(other), None) => {
@@ -313,15 +358,14 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                     format!("{what}: unknown model '{other}' (ideal_gas, mie_gruneisen, hjc, void)"),
                 ));
             }
-            _ => return Err(scene_err(path, format!("{what}: give exactly one of model and preset"))),
+            _ => return Err(at(&what, format!("give exactly one of model and preset"))),
         }
         .map_err(ctx(what.clone()))?;
         if m.hjc.is_some() && m.model.as_deref() != Some("hjc") {
-            return Err(scene_err(path, format!("{what}: an hjc table needs model = \"hjc\"")));
+            return Err(at(&what, format!("an hjc table needs model = \"hjc\"")));
         }
         if let Some(st) = &m.strength {
-            let need =
-                |v: Option<f64>, key: &str| v.ok_or_else(|| scene_err(path, format!("{what}: strength needs {key}")));
+            let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("strength needs {key}")));
             let s = match st.model.as_str() {
                 "elastic_plastic" => crate::materials::Strength::ElasticPlastic {
                     shear_modulus: st.shear_modulus,
@@ -355,12 +399,9 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
     }
     for (i, r) in f.regions.iter().enumerate() {
         let what = format!("regions[{i}]");
-        let need3 = |v: Option<[f64; 3]>, key: &str| {
-            v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)))
-        };
-        let need = |v: Option<f64>, key: &str| {
-            v.ok_or_else(|| scene_err(path, format!("{what}: shape '{}' needs {key}", r.shape)))
-        };
+        let need3 =
+            |v: Option<[f64; 3]>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
+        let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
         let shape = match r.shape.as_str() {
             "all" => Shape::All,
             "box" => Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? },
@@ -371,7 +412,7 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                 radius: need(r.radius, "radius")?,
             },
             other => {
-                return Err(scene_err(path, format!("{what}: unknown shape '{other}' (all, box, sphere, cylinder)")));
+                return Err(at(&what, format!("unknown shape '{other}' (all, box, sphere, cylinder)")));
             }
         };
         let material = sim.material_id(&r.material).map_err(ctx(what.clone()))?;
@@ -379,11 +420,14 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
             (Some(e), None) => Thermo::Sie(e),
             (None, Some(p)) => Thermo::Pressure(p),
             (None, None) => Thermo::Sie(0.0),
-            _ => return Err(scene_err(path, format!("{what}: give sie or pressure, not both"))),
+            _ => return Err(at(&what, format!("give sie or pressure, not both"))),
         };
         let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
         sim.add_region(Region { material, shape, density, thermo, velocity: r.velocity.unwrap_or([0.0; 3]) })
             .map_err(ctx(what))?;
+    }
+    if let Some((i, why)) = sim.region_outside_grid() {
+        return Err(at(&format!("regions[{i}]"), why));
     }
     for (i, d) in f.deposits.iter().enumerate() {
         sim.add_deposit(Deposit { centre: d.centre, radius: d.radius, energy: d.energy })
@@ -391,26 +435,28 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
     }
     for (i, v) in f.velocity.iter().enumerate() {
         if v.kind != "radial" {
-            return Err(scene_err(path, format!("velocity[{i}]: unknown kind '{}' (radial)", v.kind)));
+            return Err(at(&format!("velocity[{i}]"), format!("unknown kind '{}' (radial)", v.kind)));
         }
         sim.add_velocity(VelocityInit::Radial { centre: v.centre, speed: v.speed })
             .map_err(ctx(format!("velocity[{i}]")))?;
     }
-    for (k, v) in &f.controls {
+    // cfl_unchecked first: it decides which cfl values the others may set
+    let (first, rest): (Vec<_>, Vec<_>) = f.controls.iter().partition(|(k, _)| k.as_str() == "cfl_unchecked");
+    for (k, v) in first.into_iter().chain(rest) {
         sim.set_control(k, *v).map_err(ctx(format!("controls.{k}")))?;
     }
     if let Some(t) = f.run.threads {
         sim.threads = t;
     }
     if let Some(p) = &f.projectile {
-        let ctx_p = |e: CelError| scene_err(path, format!("projectile: {}", e.message));
+        let ctx_p = |e: CelError| at("projectile", e.message);
         let nose = match (p.nose.as_str(), p.crh) {
             ("ogive", Some(crh)) => crate::projectile::Nose::Ogive { crh },
             ("ogive", None) => return Err(scene_err(path, "projectile: an ogive nose needs crh")),
             ("hemisphere", _) => crate::projectile::Nose::Hemisphere,
             ("flat", _) => crate::projectile::Nose::Flat,
             (other, _) => {
-                return Err(scene_err(path, format!("projectile: unknown nose '{other}' (ogive, hemisphere, flat)")));
+                return Err(at("projectile.nose", format!("unknown nose '{other}' (ogive, hemisphere, flat)")));
             }
         };
         let geometry = crate::projectile::Geometry { diameter: p.diameter, length: p.length, nose, mass: p.mass };
@@ -428,23 +474,23 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         let spec = sim.projectile.as_mut().unwrap();
         if let Some(n) = p.samples {
             if !(1..=16).contains(&n) {
-                return Err(scene_err(path, format!("projectile.samples must be in 1..=16, got {n}")));
+                return Err(at("projectile.samples", format!("must be in 1..=16, got {n}")));
             }
             spec.samples = n;
         }
         if let Some(fh) = p.filter_hz {
             if !(fh.is_finite() && fh > 0.0) {
-                return Err(scene_err(path, format!("projectile.filter_hz must be > 0, got {fh}")));
+                return Err(at("projectile.filter_hz", format!("must be > 0, got {fh}")));
             }
             spec.filter_hz = fh;
         }
     }
     if !(f.run.end_time.is_finite() && f.run.end_time > 0.0) {
-        return Err(scene_err(path, format!("run.end_time must be finite and > 0, got {}", f.run.end_time)));
+        return Err(at("run.end_time", format!("must be finite and > 0, got {}", f.run.end_time)));
     }
     if let Some(t) = f.output.every_time {
         if !(t.is_finite() && t > 0.0) {
-            return Err(scene_err(path, format!("output.every_time must be > 0, got {t}")));
+            return Err(at("output.every_time", format!("must be > 0, got {t}")));
         }
     }
     if f.output.every_cycles == Some(0) {

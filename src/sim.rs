@@ -308,8 +308,18 @@ impl Simulation {
     /// Sets the numerical controls (validated).
     pub fn set_controls(&mut self, c: Controls) -> Result<()> {
         self.need(Phase::Describing, "cel_sim_set_control")?;
-        if !(c.cfl > 0.0 && c.cfl < 1.0) {
-            return Err(CelError::arg("cfl", format!("must be in (0, 1), got {}", c.cfl)));
+        if c.cfl_unchecked {
+            if !(c.cfl > 0.0 && c.cfl.is_finite()) {
+                return Err(CelError::arg("cfl", format!("must be finite and > 0, got {}", c.cfl)));
+            }
+            if c.cfl >= 1.0 {
+                log::warn!("cfl = {} >= 1 accepted (cfl_unchecked): the run is expected to go unstable", c.cfl);
+            }
+        } else if !(c.cfl > 0.0 && c.cfl < 1.0) {
+            return Err(CelError::arg(
+                "cfl",
+                format!("must be in (0, 1), got {} (set cfl_unchecked = 1 to force an unstable run)", c.cfl),
+            ));
         }
         if !(c.dt_growth >= 1.0 && c.dt_growth.is_finite()) {
             return Err(CelError::arg("dt_growth", format!("must be finite and >= 1, got {}", c.dt_growth)));
@@ -346,11 +356,15 @@ impl Simulation {
             "dt_max" => c.dt_max = value,
             "viscosity_quadratic" => c.viscosity.quadratic = value,
             "viscosity_linear" => c.viscosity.linear = value,
-            "kinetic_energy_fix" => {
+            "kinetic_energy_fix" | "cfl_unchecked" => {
                 if value != 0.0 && value != 1.0 {
-                    return Err(CelError::arg("value", format!("kinetic_energy_fix must be 0 or 1, got {value}")));
+                    return Err(CelError::arg("value", format!("{name} must be 0 or 1, got {value}")));
                 }
-                c.kinetic_energy_fix = value == 1.0;
+                if name == "cfl_unchecked" {
+                    c.cfl_unchecked = value == 1.0;
+                } else {
+                    c.kinetic_energy_fix = value == 1.0;
+                }
             }
             "fill_samples" => {
                 if !(1.0..=64.0).contains(&value) || value.fract() != 0.0 {
@@ -373,59 +387,51 @@ impl Simulation {
                 return Err(CelError::unknown_among(
                     "control",
                     name,
-                    "cfl, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, viscosity_quadratic, \
-                     viscosity_linear, kinetic_energy_fix, fill_samples, history_every",
+                    "cfl, cfl_unchecked, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, \
+                     viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every",
                 ));
             }
         }
         self.set_controls(c)
     }
 
+    /// The first region that lies entirely outside the grid (index and message), if any axes
+    /// are set: almost always a unit error (mm for m), so it is refused rather than ignored.
+    pub fn region_outside_grid(&self) -> Option<(usize, String)> {
+        let ext: Vec<(f64, f64)> = self
+            .axes
+            .iter()
+            .map(|a| a.as_ref().map(|a| (a.nodes[0], a.nodes[a.nodes.len() - 1])))
+            .collect::<Option<_>>()?;
+        self.regions.iter().enumerate().find_map(|(i, r)| {
+            let (lo, hi) = r.shape.bounds()?;
+            let d = (0..3).find(|&d| hi[d] <= ext[d].0 || lo[d] >= ext[d].1)?;
+            Some((
+                i,
+                format!(
+                    "the region's extent [{:e}, {:e}] m on axis {} lies outside the grid [{:e}, {:e}] m (coordinates are in metres)",
+                    lo[d],
+                    hi[d],
+                    ["x", "y", "z"][d],
+                    ext[d].0,
+                    ext[d].1
+                ),
+            ))
+        })
+    }
+
     /// Builds the grid, allocates the fields, paints the regions and computes the initial state.
     pub fn initialize(&mut self) -> Result<()> {
         self.need(Phase::Describing, "cel_sim_initialize")?;
-        let axes: Vec<&Axis> = self
-            .axes
-            .iter()
-            .enumerate()
-            .map(|(d, a)| {
-                a.as_ref().ok_or_else(|| {
-                    CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))
-                })
-            })
-            .collect::<Result<_>>()?;
-        if self.materials.is_empty() {
-            return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
+        if let Some((i, why)) = self.region_outside_grid() {
+            return Err(CelError::arg("region", format!("cel_sim_initialize: region {i} (in fill order): {why}")));
         }
-        if self.regions.is_empty() {
+        if self.regions.is_empty() && !self.materials.is_empty() && self.axes.iter().all(Option::is_some) {
             return Err(CelError::state("cel_sim_initialize: no region filled (cel_region_fill_box)"));
         }
-        let grid = Grid::new([axes[0], axes[1], axes[2]]);
-        let padded = grid.cell_len() as u128;
-        let need = padded * bytes_per_cell(&self.materials) as u128;
-        let limit =
-            if self.memory_limit > 0 { self.memory_limit as u128 } else { available_memory().unwrap_or(u128::MAX) };
-        if need > limit {
-            return Err(CelError::new(
-                Status::ErrMemory,
-                format!("the grid needs about {} MiB of fields but only {} MiB are available", need >> 20, limit >> 20),
-            ));
-        }
-        let threads = resolve_threads(self.threads);
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| CelError::new(Status::ErrArg, format!("cannot build a pool of {threads} threads: {e}")))?;
-        let mut fields = pool.install(|| Fields::allocate(&grid, &self.materials))?;
+        let (grid, pool, mut fields) = self.allocate()?;
         pool.install(|| self.paint(&grid, &mut fields))?;
         let models: Vec<Model> = self.materials.iter().map(|m| m.model.clone()).collect();
-        let mut prio: Vec<i32> = self.materials.iter().map(|m| m.priority).collect();
-        prio.sort_unstable_by(|a, b| b.cmp(a));
-        prio.dedup();
-        let groups = prio
-            .iter()
-            .map(|p| (0..self.materials.len()).filter(|&m| self.materials[m].priority == *p).collect())
-            .collect();
         // energy scale of the negativity test: the largest initial specific internal or kinetic
         let u2max = (0..3)
             .map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b)))
@@ -447,41 +453,15 @@ impl Simulation {
                 _ => -1e-9 * mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max) - 1e-300,
             })
             .collect();
-        let mut solver = Solver {
-            grid,
-            fields,
-            materials: self.materials.clone(),
-            models,
-            strengths: self.materials.iter().map(|m| m.strength).collect(),
-            shear: self.materials.iter().map(|m| m.strength.shear_modulus()).collect(),
-            groups,
-            bc: self.bc,
-            controls: self.controls.clone(),
-            time: 0.0,
-            cycle: 0,
-            dt_last: 0.0,
-            dt_first: 0.0,
-            initial: Totals::default(),
-            timers: [0.0; 11],
-            sie_floor,
-            energy_unbalanced: 0.0,
-            projectile: None,
-        };
-        if let Some(ps) = &self.projectile {
-            let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
-                CelError::state(
-                    "cel_sim_initialize: a projectile needs a void material (its volume is void to the target)",
-                )
-            })?;
-            let mut pc = crate::projectile::Coupled::new(ps.body.clone(), &solver.grid, &solver.bc, void, ps.samples)?;
+        let mut solver = self.solver(grid, fields, sie_floor)?;
+        if let (Some(ps), Some(pc)) = (&self.projectile, &mut solver.projectile) {
             let (g, mats) = (&solver.grid, &mut solver.fields.mats);
-            crate::kernels::couple::carve(g, &pc.block, &pc.fraction, void, mats);
+            crate::kernels::couple::carve(g, &pc.block, &pc.fraction, pc.void, mats);
             let mut flight = crate::projectile::Flight::new(&pc.body, f64::INFINITY, f64::INFINITY, ps.filter_hz);
-            let (face, rear) = crate::kernels::couple::faces_along(g, mats, void, flight.tip0, flight.dir);
+            let (face, rear) = crate::kernels::couple::faces_along(g, mats, pc.void, flight.tip0, flight.dir);
             flight.face = face;
             flight.rear = rear;
             pc.flight = flight;
-            solver.projectile = Some(pc);
         }
         pool.install(|| {
             solver.update_eos();
@@ -501,6 +481,99 @@ impl Simulation {
         self.pool = Some(pool);
         self.phase = Phase::Running;
         Ok(())
+    }
+
+    /// Builds the solver of a checkpointed run: allocates as `initialize` does, then lets `load`
+    /// overwrite the state (clock, controller, fields, projectile) instead of painting regions.
+    pub(crate) fn restore(&mut self, load: impl FnOnce(&mut Solver) -> Result<()>) -> Result<()> {
+        let (grid, pool, fields) = self.allocate()?;
+        let n = self.materials.len();
+        let mut solver = self.solver(grid, fields, vec![0.0; n])?;
+        load(&mut solver)?;
+        pool.install(|| solver.update_eos());
+        self.solver = Some(solver);
+        self.pool = Some(pool);
+        self.phase = Phase::Running;
+        Ok(())
+    }
+
+    /// Grid, thread pool and zeroed fields for the description (memory checked first).
+    fn allocate(&self) -> Result<(Grid, rayon::ThreadPool, Fields)> {
+        let axes: Vec<&Axis> = self
+            .axes
+            .iter()
+            .enumerate()
+            .map(|(d, a)| {
+                a.as_ref().ok_or_else(|| {
+                    CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))
+                })
+            })
+            .collect::<Result<_>>()?;
+        if self.materials.is_empty() {
+            return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
+        }
+        let grid = Grid::new([axes[0], axes[1], axes[2]]);
+        let padded = grid.cell_len() as u128;
+        let need = padded * bytes_per_cell(&self.materials) as u128;
+        let limit =
+            if self.memory_limit > 0 { self.memory_limit as u128 } else { available_memory().unwrap_or(u128::MAX) };
+        if need > limit {
+            return Err(CelError::new(
+                Status::ErrMemory,
+                format!("the grid needs about {} MiB of fields but only {} MiB are available", need >> 20, limit >> 20),
+            ));
+        }
+        let threads = resolve_threads(self.threads);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| CelError::new(Status::ErrArg, format!("cannot build a pool of {threads} threads: {e}")))?;
+        let fields = pool.install(|| Fields::allocate(&grid, &self.materials))?;
+        Ok((grid, pool, fields))
+    }
+
+    /// The solver around allocated fields: models, remap priority groups, the projectile coupled
+    /// in its declared state.
+    fn solver(&self, grid: Grid, fields: Fields, sie_floor: Vec<f64>) -> Result<Solver> {
+        let models: Vec<Model> = self.materials.iter().map(|m| m.model.clone()).collect();
+        let mut prio: Vec<i32> = self.materials.iter().map(|m| m.priority).collect();
+        prio.sort_unstable_by(|a, b| b.cmp(a));
+        prio.dedup();
+        let groups = prio
+            .iter()
+            .map(|p| (0..self.materials.len()).filter(|&m| self.materials[m].priority == *p).collect())
+            .collect();
+        let mut solver = Solver {
+            grid,
+            fields,
+            materials: self.materials.clone(),
+            models,
+            strengths: self.materials.iter().map(|m| m.strength).collect(),
+            shear: self.materials.iter().map(|m| m.strength.shear_modulus()).collect(),
+            groups,
+            bc: self.bc,
+            controls: self.controls.clone(),
+            time: 0.0,
+            cycle: 0,
+            dt_last: 0.0,
+            dt_first: 0.0,
+            initial: Totals::default(),
+            timers: [0.0; 11],
+            sie_floor,
+            energy_unbalanced: 0.0,
+            projectile: None,
+            eos_fresh: false,
+        };
+        if let Some(ps) = &self.projectile {
+            let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
+                CelError::state(
+                    "cel_sim_initialize: a projectile needs a void material (its volume is void to the target)",
+                )
+            })?;
+            let pc = crate::projectile::Coupled::new(ps.body.clone(), &solver.grid, &solver.bc, void, ps.samples)?;
+            solver.projectile = Some(pc);
+        }
+        Ok(solver)
     }
 
     fn paint(&self, grid: &Grid, f: &mut Fields) -> Result<()> {
@@ -669,6 +742,43 @@ impl Simulation {
     pub fn running(&self, call: &str) -> Result<&Solver> {
         self.need(Phase::Running, call)?;
         Ok(self.solver.as_ref().unwrap())
+    }
+
+    /// The step the next `step` would take if not capped (CFL on the current state, growth
+    /// limit, `dt_max` control), without stepping. The state is unchanged.
+    pub fn stable_dt(&mut self) -> Result<f64> {
+        self.need(Phase::Running, "cel_sim_stable_dt")?;
+        let solver = self.solver.as_mut().unwrap();
+        Ok(self.pool.as_ref().unwrap().install(|| solver.prepare()))
+    }
+
+    /// A field stored as one padded array, for zero-copy views: the array and whether it is
+    /// node-centred. The mixture density, pressure and sound speed are current after every
+    /// step; the node velocities are the velocities themselves.
+    pub fn field_array(&self, name: &str) -> Result<(&[f64], bool)> {
+        let s = self.running("cel_field_view")?;
+        let f = &s.fields;
+        let stored = "density, pressure, sound_speed, velocity_x, velocity_y, velocity_z, volume_fraction/<material>";
+        match name {
+            "density" => return Ok((&f.density, false)),
+            "pressure" => return Ok((&f.pressure, false)),
+            "sound_speed" => return Ok((&f.sound_speed, false)),
+            "velocity_x" => return Ok((&f.velocity0[0], true)),
+            "velocity_y" => return Ok((&f.velocity0[1], true)),
+            "velocity_z" => return Ok((&f.velocity0[2], true)),
+            _ => {}
+        }
+        if let Some(m) = name.strip_prefix("volume_fraction/") {
+            let id = self.material_id(m)?;
+            if !f.mats[id].vf.is_empty() {
+                return Ok((&f.mats[id].vf, false));
+            }
+        }
+        if self.field_names().iter().any(|n| n == name) {
+            Err(CelError::unknown_among("view (this field is computed when read: use cel_field_read)", name, stored))
+        } else {
+            Err(CelError::unknown_among("field", name, stored))
+        }
     }
 
     /// Takes one step no longer than `dt_cap` (infinite = uncapped). Returns the step taken.

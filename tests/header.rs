@@ -47,3 +47,16 @@ fn every_header_function_has_a_fortran_interface() {
     let missing: Vec<&String> = funcs.iter().filter(|n| !f.contains(&format!("name=\"{n}\""))).collect();
     assert!(missing.is_empty(), "no Fortran bind(C) interface for: {missing:?}");
 }
+
+/// Issue 8: the misuse program (c-examples/bad_input.c, ctest label `misuse`, also run under
+/// valgrind and AddressSanitizer) calls every function the header exports, so a new export
+/// without a misuse case fails here.
+#[test]
+fn every_export_has_a_misuse_case() {
+    let header = std::fs::read_to_string(root().join("include/cel3d.h")).unwrap();
+    let misuse = std::fs::read_to_string(root().join("c-examples/bad_input.c")).unwrap();
+    let exports = header_functions(&header);
+    assert!(exports.len() > 40, "parsed only {} exports", exports.len());
+    let missing: Vec<&String> = exports.iter().filter(|n| !misuse.contains(&format!("{n}("))).collect();
+    assert!(missing.is_empty(), "exports without a misuse case in c-examples/bad_input.c: {missing:?}");
+}

@@ -104,3 +104,119 @@ end_time = 1.0
     assert!(e.message.contains("dt_max") && e.message.contains("no mass"), "{}", e.message);
     assert_eq!(sim.step(1e-3).unwrap(), 1e-3);
 }
+
+/// Issue 8 acceptance: a scene built to go unstable (CFL 5 from the first cycle) stops within a
+/// few cycles with an error naming cycle, time, cell, material and field; the runner exits
+/// non-zero and writes no field file of the bad state.
+#[test]
+fn cfl5_scene_stops_with_a_named_error() {
+    let dir = std::env::temp_dir().join(format!("cel3d_cfl5_{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_cel3d"))
+        .args(["run", "scenes/hard_cases/unstable_cfl5.toml", "--quiet", "--threads", "1", "--out"])
+        .arg(&dir)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "the CFL 5 run must fail: {err}");
+    let cycle: u64 = err
+        .split("unstable at cycle ")
+        .nth(1)
+        .and_then(|s| s.split_whitespace().next())
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no cycle in: {err}"));
+    assert!(cycle <= 3, "went unstable only at cycle {cycle}");
+    for part in ["(t = ", "cell (", "material 'gas'", "field '"] {
+        assert!(err.contains(part), "message lacks '{part}': {err}");
+    }
+    let written = std::fs::read_dir(&dir).map(|d| d.count()).unwrap_or(0);
+    assert_eq!(written, 0, "nothing may be written for a run that failed before its first output");
+
+    // Stepping into the instability gradually (first step at the stable limit, then the growth
+    // limit): the outputs of the good cycles stay, finite, and the poisoned handle writes none.
+    let (mut sim, _) = scene_sim("scenes/hard_cases/unstable_cfl5.toml", 1, |s| {
+        s.replace("dt_initial_fraction = 1.0", "dt_initial_fraction = 0.2")
+    });
+    let mut last_good = 0;
+    let e = loop {
+        match sim.step(f64::INFINITY) {
+            Ok(_) => {
+                sim.write_output(&dir).unwrap();
+                last_good = sim.running("t").unwrap().cycle;
+                assert!(field(&sim, "density").iter().all(|v| v.is_finite()));
+            }
+            Err(e) => break e,
+        }
+        assert!(last_good < 40, "no instability in 40 cycles at CFL 5");
+    };
+    assert_eq!(e.status, Status::ErrUnstable, "{e}");
+    assert!(e.message.contains(&format!("cycle {}", last_good + 1)), "{e}");
+    assert_eq!(sim.write_output(&dir).unwrap_err().status, Status::ErrPoisoned);
+    assert!(!dir.join(cel3d::io::field_file_name(last_good + 1)).exists());
+    #[cfg(feature = "hdf5")]
+    assert!(dir.join(cel3d::io::field_file_name(last_good)).exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Issue 8: two handles stepping concurrently in two host threads give the same bits as each
+/// run alone (each handle owns its pool and state; nothing global is shared).
+#[test]
+fn two_handles_in_two_threads_match_runs_alone() {
+    fn run(scene: &'static str, cycles: u64) -> Vec<u8> {
+        let (mut sim, _) = scene_sim(scene, 1, |s| s);
+        for _ in 0..cycles {
+            sim.step(f64::INFINITY).unwrap();
+        }
+        sim.wall_seconds = 0.0;
+        sim.solver.as_mut().unwrap().timers = [0.0; 11];
+        cel3d::checkpoint::encode(&sim).unwrap()
+    }
+    let cases = [("scenes/validation/taylor_42crmo4.toml", 60), ("scenes/verification/sod.toml", 200)];
+    let alone: Vec<Vec<u8>> = cases.iter().map(|&(s, n)| run(s, n)).collect();
+    let together: Vec<Vec<u8>> = std::thread::scope(|sc| {
+        let hs: Vec<_> = cases.iter().map(|&(s, n)| sc.spawn(move || run(s, n))).collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for ((a, b), (scene, _)) in alone.iter().zip(&together).zip(cases) {
+        assert!(a == b, "{scene}: concurrent run differs from the run alone");
+    }
+}
+
+/// Issue 8: a grid that does not fit fails with a clear error before anything is allocated
+/// (the check uses the fields' bytes per cell against the budget or the available memory), and
+/// the handle stays in the describing state, usable.
+#[test]
+fn oversized_grids_fail_before_allocating() {
+    use cel3d::materials::Material;
+    use cel3d::mesh::Axis;
+    use cel3d::regions::Shape;
+    use cel3d::sim::{Region, Simulation, Thermo};
+    let make = |cells: usize, limit: usize| {
+        let mut sim = Simulation::new();
+        sim.memory_limit = limit;
+        sim.threads = 1;
+        for d in 0..3 {
+            sim.set_axis(d, Axis::uniform(0.0, 1.0, cells).unwrap()).unwrap();
+        }
+        let gas = sim.add_material(Material::ideal_gas("gas", 1.4).unwrap()).unwrap();
+        sim.add_region(Region {
+            material: gas,
+            shape: Shape::All,
+            density: 1.0,
+            thermo: Thermo::Sie(1.0),
+            velocity: [0.0; 3],
+        })
+        .unwrap();
+        sim
+    };
+    // 20000^3 cells: about 8e12 cells, far beyond this (or any) machine
+    let mut huge = make(20_000, 0);
+    let e = huge.initialize().unwrap_err();
+    assert_eq!(e.status, Status::ErrMemory, "{e}");
+    assert!(e.message.contains("MiB"), "{e}");
+    assert_eq!(huge.phase, cel3d::sim::Phase::Describing);
+    // a budget: 32^3 needs a few MiB, refused under 1 MiB, accepted with 64 MiB
+    let e = make(32, 1 << 20).initialize().unwrap_err();
+    assert_eq!(e.status, Status::ErrMemory, "{e}");
+    make(32, 64 << 20).initialize().unwrap();
+}

@@ -36,6 +36,19 @@ enum Cmd {
         /// Reference cell size, m: rescales the scene's grid (needs grid.cell in the scene).
         #[arg(long)]
         cell: Option<f64>,
+        /// Write a checkpoint (checkpoint_<cycle>.cel3d in the output directory) every N
+        /// cycles, keeping the newest two.
+        #[arg(long, value_name = "N")]
+        checkpoint_every: Option<u64>,
+        /// Continue the scene's run from a checkpoint (the scene gives the run control; the
+        /// checkpoint must come from the same grid and materials).
+        #[arg(long, value_name = "FILE")]
+        restart: Option<PathBuf>,
+    },
+    /// Check a checkpoint file (framing, checksum, state) and print what it holds.
+    CheckpointInfo {
+        /// Checkpoint file.
+        file: PathBuf,
     },
     /// Drive one HJC material point along a strain path (docs/MATERIALS.md); writes CSV with
     /// strain, mu, mu_max, pressure, stresses, von Mises, flow stress, damage, plastic strains.
@@ -105,8 +118,11 @@ enum Cmd {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.cmd {
-        Cmd::Run { scene, out, threads, quiet, cell } => run(scene, out, threads, quiet, cell),
+        Cmd::Run { scene, out, threads, quiet, cell, checkpoint_every, restart } => {
+            run(RunArgs { path: scene, out, threads, quiet, cell, checkpoint_every, restart })
+        }
         Cmd::Bench { quick, threads, out } => bench(quick, threads, &out),
+        Cmd::CheckpointInfo { file } => checkpoint_info(&file),
         Cmd::CavityExpansion { material, speeds, zones, damage, projectile, velocities } => {
             cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities)
         }
@@ -163,6 +179,28 @@ fn bench(quick: bool, threads: Option<usize>, out: &std::path::Path) -> Result<(
     let text = serde_json::to_string_pretty(&report).map_err(|e| CelError::arg("out", e.to_string()))?;
     cel3d::io::atomic_write(out, text.as_bytes())?;
     eprintln!("wrote {}", out.display());
+    Ok(())
+}
+
+fn checkpoint_info(file: &std::path::Path) -> Result<(), CelError> {
+    let sim = cel3d::checkpoint::read(file, 1, 0)?;
+    let s = sim.running("checkpoint-info")?;
+    let c = sim.cells()?;
+    println!(
+        "{}: cel3d checkpoint format {} | cycle {} | t = {:.9e} s | dt {:.6e} s | {}x{}x{} cells | materials: {} | projectile: {} | {} history rows, {} field files",
+        file.display(),
+        cel3d::checkpoint::FORMAT_VERSION,
+        s.cycle,
+        s.time,
+        s.dt_last,
+        c[0],
+        c[1],
+        c[2],
+        sim.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "),
+        s.projectile.as_ref().map_or("none".to_string(), |p| format!("{:?}", p.flight.status)),
+        sim.history.len(),
+        sim.outputs.len()
+    );
     Ok(())
 }
 
@@ -271,13 +309,46 @@ fn material_point(
     Ok(())
 }
 
-fn run(
+/// Options of `cel3d run`.
+struct RunArgs {
     path: PathBuf,
     out: Option<PathBuf>,
     threads: Option<usize>,
     quiet: bool,
     cell: Option<f64>,
-) -> Result<(), CelError> {
+    checkpoint_every: Option<u64>,
+    restart: Option<PathBuf>,
+}
+
+/// Replaces the scene's freshly described simulation by the checkpointed one, after checking
+/// that both describe the same grid and materials.
+fn restart_from(
+    file: &std::path::Path,
+    scene_sim: &cel3d::sim::Simulation,
+) -> Result<cel3d::sim::Simulation, CelError> {
+    let sim = cel3d::checkpoint::read(file, scene_sim.threads, scene_sim.memory_limit)?;
+    let names = |s: &cel3d::sim::Simulation| s.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
+    if sim.cells()? != scene_sim.cells()? || names(&sim) != names(scene_sim) || sim.axes != scene_sim.axes {
+        return Err(CelError::arg(
+            "restart",
+            format!(
+                "{} was written for another grid or material set ({:?} cells, materials {:?}) than the scene ({:?}, {:?})",
+                file.display(),
+                sim.cells()?,
+                names(&sim),
+                scene_sim.cells()?,
+                names(scene_sim)
+            ),
+        ));
+    }
+    Ok(sim)
+}
+
+fn run(args: RunArgs) -> Result<(), CelError> {
+    let RunArgs { path, out, threads, quiet, cell, checkpoint_every, restart } = args;
+    if checkpoint_every == Some(0) {
+        return Err(CelError::arg("checkpoint-every", "must be at least 1 cycle"));
+    }
     let (mut sim, spec) = scene::load_scaled(&path, cell)?;
     if let Some(t) = threads {
         sim.threads = t;
@@ -300,7 +371,20 @@ fn run(
         mem,
         dir.display()
     );
-    sim.initialize()?;
+    if dir.is_dir() {
+        let n = cel3d::io::remove_stale_temporaries(&dir);
+        if n > 0 {
+            eprintln!("removed {n} temporary file(s) left in {} by an interrupted run", dir.display());
+        }
+    }
+    match &restart {
+        Some(file) => {
+            sim = restart_from(file, &sim)?;
+            let s = sim.running("run")?;
+            eprintln!("restarted from {} at cycle {} (t = {:.6e} s)", file.display(), s.cycle, s.time);
+        }
+        None => sim.initialize()?,
+    }
     let bar = if !quiet && std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(1000);
         b.set_style(
@@ -314,6 +398,13 @@ fn run(
     let wall = Instant::now();
     let mut last_line = Instant::now();
     let mut next_out = spec.every_time.unwrap_or(f64::INFINITY);
+    {
+        // the output times already passed (a restart), by the same additions as the first run
+        let t = sim.running("run")?.time;
+        while t >= next_out * (1.0 - 1e-12) {
+            next_out += spec.every_time.unwrap();
+        }
+    }
     loop {
         let (t, cycle) = {
             let s = sim.running("run")?;
@@ -353,6 +444,9 @@ fn run(
             if due_time {
                 next_out += spec.every_time.unwrap();
             }
+        }
+        if checkpoint_every.is_some_and(|n| cycle % n == 0) {
+            cel3d::checkpoint::write_periodic(&sim, &dir, 2)?;
         }
     }
     if let Some(b) = &bar {

@@ -20,7 +20,7 @@ fn axis_arg(axis: i32) -> Result<usize> {
 }
 
 fn cells_arg(cells: i64) -> Result<usize> {
-    if (1..=1 << 24).contains(&cells) {
+    if (1..=crate::mesh::MAX_CELLS_PER_AXIS as i64).contains(&cells) {
         Ok(cells as usize)
     } else {
         Err(CelError::arg("cells", format!("must be in 1..2^24, got {cells}")))
@@ -42,8 +42,11 @@ pub unsafe extern "C" fn cel_grid_set_uniform(sim: *mut cel_sim, axis: i32, lo: 
 pub unsafe extern "C" fn cel_grid_set_nodes(sim: *mut cel_sim, axis: i32, nodes: *const f64, count: i64) -> i32 {
     guard("cel_grid_set_nodes", sim, |s| {
         let d = axis_arg(axis)?;
+        if nodes.is_null() {
+            return Err(CelError::new(Status::ErrNull, "argument 'nodes' is NULL"));
+        }
+        cells_arg(count.saturating_sub(1))?;
         let x = arg_slice("nodes", nodes, count)?;
-        cells_arg(count - 1)?;
         for (i, w) in x.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite() && w[1] > w[0]) {
                 return Err(CelError::arg(

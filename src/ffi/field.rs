@@ -2,7 +2,7 @@
 
 use std::ffi::c_char;
 
-use super::{CEL_OK, arg_str, cel_sim, guard, out_ptr};
+use super::{CEL_OK, arg_str, cel_sim, guard, out_ptr, write_sized};
 use crate::error::{CelError, Status};
 
 /// Shape of a cell field: `shape[0..3] = {nx, ny, nz}` (the array is x fastest, i.e.
@@ -122,6 +122,69 @@ pub unsafe extern "C" fn cel_output_write(sim: *mut cel_sim, dir: *const c_char)
     guard("cel_output_write", sim, |s| {
         let d = arg_str("dir", dir)?;
         s.write_output(std::path::Path::new(d))?;
+        Ok(CEL_OK)
+    })
+}
+
+/// A zero-copy view of a stored field (`cel_field_view`). Element (i, j, k) of the interior,
+/// 0 <= i < shape[0] etc., is `data[i * strides[0] + j * strides[1] + k * strides[2]]`. The
+/// memory stays the library's: read only, valid until the next step, restart or destroy of
+/// the handle. `base`, `padded` and `offset` describe the whole padded array (ghost layers
+/// included), for Fortran's `c_f_pointer` (`cel_field_view_f` in the module does that).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct cel_view {
+    /// `sizeof(cel_view)` as compiled by the caller.
+    pub struct_size: i64,
+    /// First interior value.
+    pub data: *const f64,
+    /// Interior extent: cells for a cell field, cells + 1 for a node field.
+    pub shape: [i64; 3],
+    /// Element strides per axis (x is 1).
+    pub strides: [i64; 3],
+    /// Start of the padded array.
+    pub base: *const f64,
+    /// Padded extent per axis.
+    pub padded: [i64; 3],
+    /// Index of the first interior element per axis inside the padded array (0-based).
+    pub offset: [i64; 3],
+    /// 0 = cell-centred, 1 = node-centred.
+    pub location: i32,
+}
+
+/// Fills `*view` with a zero-copy read-only view of field `name` (running state): "density",
+/// "pressure", "sound_speed" (cell, mixture), "velocity_x|y|z" (node-centred: the solver's own
+/// nodal velocities) and "volume_fraction/<material>" (multi-material scenes). Fields that are
+/// computed when read (e.g. "sie", damage) are not viewable: `CEL_ERR_UNKNOWN`, use
+/// `cel_field_read`. Set `view->struct_size`. Valid until the next step, restart or destroy.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_field_view(sim: *const cel_sim, name: *const c_char, view: *mut cel_view) -> i32 {
+    guard("cel_field_view", sim as *mut cel_sim, |s| {
+        let n = arg_str("name", name)?;
+        out_ptr("view", view)?;
+        // SAFETY: checked non-NULL; read the caller's size first.
+        let size = unsafe { std::ptr::read_unaligned(view as *const i64) };
+        if !(8..=4096).contains(&size) {
+            return Err(CelError::arg("view->struct_size", format!("must be sizeof(cel_view), got {size}")));
+        }
+        let (array, node) = s.field_array(n)?;
+        let g = &s.running("cel_field_view")?.grid;
+        let (dims, strides) = if node { (g.ndim(), g.nstride()) } else { (g.cdim(), g.cstride()) };
+        let gh = crate::mesh::GHOST;
+        let first = gh * (strides[0] + strides[1] + strides[2]);
+        let v = cel_view {
+            struct_size: size,
+            // SAFETY: `first` lies inside the padded array.
+            data: unsafe { array.as_ptr().add(first) },
+            shape: std::array::from_fn(|d| (g.cells[d] + usize::from(node)) as i64),
+            strides: strides.map(|x| x as i64),
+            base: array.as_ptr(),
+            padded: dims.map(|x| x as i64),
+            offset: [gh as i64; 3],
+            location: i32::from(node),
+        };
+        // SAFETY: `view` holds at least `size` bytes (the caller's struct).
+        unsafe { write_sized(&v, view, size) };
         Ok(CEL_OK)
     })
 }

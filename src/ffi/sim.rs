@@ -34,28 +34,74 @@ pub unsafe extern "C" fn cel_sim_create(config: *const cel_config, out_sim: *mut
         // SAFETY: checked non-NULL.
         unsafe { *out_sim = std::ptr::null_mut() };
         let mut sim = Simulation::new();
-        if !config.is_null() {
-            // SAFETY: read the size first, then only the fields the caller's struct has.
-            let size = unsafe { std::ptr::read_unaligned(config as *const i64) };
-            if size < 8 || size > 4096 {
-                return Err(CelError::arg("config.struct_size", format!("must be sizeof(cel_config), got {size}")));
-            }
-            let mut c = cel_config { struct_size: size, threads: 0, memory_limit_bytes: 0 };
-            let n = (size as usize).min(std::mem::size_of::<cel_config>());
-            // SAFETY: copy the caller's prefix of the struct.
-            unsafe { std::ptr::copy_nonoverlapping(config as *const u8, &mut c as *mut cel_config as *mut u8, n) };
-            if c.threads < 0 || c.threads > 4096 {
-                return Err(CelError::arg("config.threads", format!("must be in 0..4096, got {}", c.threads)));
-            }
-            if c.memory_limit_bytes < 0 {
-                return Err(CelError::arg(
-                    "config.memory_limit_bytes",
-                    format!("must be >= 0, got {}", c.memory_limit_bytes),
-                ));
-            }
-            sim.threads = c.threads as usize;
-            sim.memory_limit = c.memory_limit_bytes as usize;
+        // SAFETY: the caller's config or NULL.
+        let c = unsafe { read_config(config) }?;
+        sim.threads = c.threads as usize;
+        sim.memory_limit = c.memory_limit_bytes as usize;
+        let h = Box::new(cel_sim { inner: sim, last_error: CString::default() });
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = Box::into_raw(h) };
+        Ok(CEL_OK)
+    })
+}
+
+/// Reads the caller's prefix of a `cel_config` (NULL = defaults), validated.
+unsafe fn read_config(config: *const cel_config) -> crate::error::Result<cel_config> {
+    let mut c = cel_config { struct_size: std::mem::size_of::<cel_config>() as i64, threads: 0, memory_limit_bytes: 0 };
+    if config.is_null() {
+        return Ok(c);
+    }
+    // SAFETY: read the size first, then only the fields the caller's struct has.
+    let size = unsafe { std::ptr::read_unaligned(config as *const i64) };
+    if !(8..=4096).contains(&size) {
+        return Err(CelError::arg("config.struct_size", format!("must be sizeof(cel_config), got {size}")));
+    }
+    let n = (size as usize).min(std::mem::size_of::<cel_config>());
+    // SAFETY: copy the caller's prefix of the struct.
+    unsafe { std::ptr::copy_nonoverlapping(config as *const u8, &mut c as *mut cel_config as *mut u8, n) };
+    if c.threads < 0 || c.threads > 4096 {
+        return Err(CelError::arg("config.threads", format!("must be in 0..4096, got {}", c.threads)));
+    }
+    if c.memory_limit_bytes < 0 {
+        return Err(CelError::arg("config.memory_limit_bytes", format!("must be >= 0, got {}", c.memory_limit_bytes)));
+    }
+    Ok(c)
+}
+
+/// Writes a checkpoint of a running handle to `path` (UTF-8): the complete state, so that
+/// `cel_sim_restart` continues the run bit for bit. Written to a temporary name, flushed and
+/// renamed, so a crash never leaves a partial checkpoint under `path`. Format: docs/OUTPUT.md.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_checkpoint(sim: *mut cel_sim, path: *const c_char) -> i32 {
+    guard("cel_sim_checkpoint", sim, |s| {
+        let p = arg_str("path", path)?;
+        if p.is_empty() {
+            return Err(CelError::arg("path", "is empty"));
         }
+        crate::checkpoint::write(s, std::path::Path::new(p))?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Creates a running handle from a checkpoint written by `cel_sim_checkpoint` (or the runner's
+/// `--checkpoint-every`) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
+/// memory budget as for `cel_sim_create` (results do not depend on the thread count). A
+/// truncated, damaged or foreign file is rejected (`CEL_ERR_IO`, nothing loaded, `*out_sim`
+/// NULL). Free with `cel_sim_destroy`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_restart(
+    path: *const c_char,
+    config: *const cel_config,
+    out_sim: *mut *mut cel_sim,
+) -> i32 {
+    guard_free("cel_sim_restart", || {
+        out_ptr("out_sim", out_sim)?;
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = std::ptr::null_mut() };
+        let p = arg_str("path", path)?;
+        // SAFETY: the caller's config or NULL.
+        let c = unsafe { read_config(config) }?;
+        let sim = crate::checkpoint::read(std::path::Path::new(p), c.threads as usize, c.memory_limit_bytes as usize)?;
         let h = Box::new(cel_sim { inner: sim, last_error: CString::default() });
         // SAFETY: checked non-NULL.
         unsafe { *out_sim = Box::into_raw(h) };
@@ -97,7 +143,8 @@ pub unsafe extern "C" fn cel_sim_last_error(sim: *const cel_sim) -> *const c_cha
 /// Sets a numerical control before `cel_sim_initialize`. Names: "cfl" (0-1, default 0.5),
 /// "dt_growth" (>= 1, default 1.1), "dt_initial_fraction" (default 0.1), "dt_min_fraction"
 /// (collapse threshold, default 1e-6), "dt_max" (s), "viscosity_quadratic" (default 1.0),
-/// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1),
+/// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1), "cfl_unchecked"
+/// (1 accepts cfl >= 1, for scenes built to go unstable; default 0),
 /// "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 /// "history_every" (cycles between history rows, >= 1, default 1).
 #[unsafe(no_mangle)]
@@ -131,6 +178,37 @@ pub unsafe extern "C" fn cel_sim_step(sim: *mut cel_sim, dt_taken: *mut f64) -> 
             // SAFETY: caller's pointer, checked non-NULL.
             unsafe { *dt_taken = dt };
         }
+        Ok(CEL_OK)
+    })
+}
+
+/// Takes one step no longer than `dt_max` (s, > 0; the host's cap: its own stability limit,
+/// output or coupling times). `dt_taken` (may be NULL) receives the step taken, which is the
+/// smaller of `dt_max` and the stable step (`cel_sim_stable_dt`). Errors as `cel_sim_step`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_step_max(sim: *mut cel_sim, dt_max: f64, dt_taken: *mut f64) -> i32 {
+    guard("cel_sim_step_max", sim, |s| {
+        if !(dt_max > 0.0) {
+            return Err(CelError::arg("dt_max", format!("must be > 0, got {dt_max}")));
+        }
+        let dt = s.step(dt_max)?;
+        if !dt_taken.is_null() {
+            // SAFETY: caller's pointer, checked non-NULL.
+            unsafe { *dt_taken = dt };
+        }
+        Ok(CEL_OK)
+    })
+}
+
+/// The step (s) the next uncapped `cel_sim_step` would take: CFL on the current state, the
+/// growth limit and the `dt_max` control; nothing is advanced. Running state.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_stable_dt(sim: *mut cel_sim, dt: *mut f64) -> i32 {
+    guard("cel_sim_stable_dt", sim, |s| {
+        out_ptr("dt", dt)?;
+        let v = s.stable_dt()?;
+        // SAFETY: checked non-NULL.
+        unsafe { *dt = v };
         Ok(CEL_OK)
     })
 }

@@ -31,6 +31,23 @@ pub fn tmp_name(path: &Path) -> PathBuf {
     PathBuf::from(s)
 }
 
+/// Removes the temporary files a killed run left in `dir` (names ending in `.tmp<pid>`, which
+/// `atomic_write` and the field writer use); returns how many. Never touches final names.
+pub fn remove_stale_temporaries(dir: &Path) -> usize {
+    let mut n = 0;
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let name = e.file_name();
+        let Some(name) = name.to_str() else { continue };
+        let stale = name
+            .rsplit_once(".tmp")
+            .is_some_and(|(base, pid)| !base.is_empty() && !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit()));
+        if stale && std::fs::remove_file(e.path()).is_ok() {
+            n += 1;
+        }
+    }
+    n
+}
+
 /// One row of `history.csv`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HistoryRow {
