@@ -9,6 +9,11 @@
 #include "cel3d.h"
 
 static int failures = 0;
+static int log_records = 0;
+static void on_log(int32_t level, const char *message, void *user) {
+  (void)user;
+  if (level >= CEL_LOG_ERROR && level <= CEL_LOG_TRACE && message != NULL) ++log_records;
+}
 
 /* expect status `want` (exact code) and a last-error message containing `needle` */
 static void expect(const char *what, int32_t got, int32_t want, const char *needle) {
@@ -101,6 +106,11 @@ int main(void) {
     }
     expect("restart NULL out", cel_sim_restart("x.cel3d", NULL, NULL), CEL_ERR_NULL, "out_sim");
   }
+
+  /* logging: bad level, then info records through the callback */
+  expect("log level 9", cel_set_log_callback(on_log, NULL, 9), CEL_ERR_ARG, "level");
+  expect("log level -1", cel_set_log_callback(on_log, NULL, -1), CEL_ERR_ARG, "level");
+  expect("log callback", cel_set_log_callback(on_log, NULL, CEL_LOG_INFO), CEL_OK, NULL);
 
   cel_config cfg = {sizeof(cel_config), 1, 0};
   if (cel_sim_create(&cfg, &sim) != CEL_OK) { printf("FAIL create: %s\n", cel_last_error()); return 1; }
@@ -345,6 +355,9 @@ int main(void) {
     cel_sim_destroy(&u);
     cel_sim_destroy(&u); /* second destroy through the cleared pointer: no-op */
   }
+
+  if (log_records < 3) { printf("FAIL only %d log records (initialise, checkpoint, restart, instability)\n", log_records); ++failures; }
+  expect("log off", cel_set_log_callback(NULL, NULL, CEL_LOG_OFF), CEL_OK, NULL);
 
   /* the handle is still usable after all that */
   double t = -1;

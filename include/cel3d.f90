@@ -16,6 +16,9 @@ module cel3d
        CEL_ERR_SCENE = -11, CEL_ERR_MEMORY = -12, CEL_ERR_CANCELLED = -13, CEL_WARN_END_TIME = 1
   ! Number of HJC parameters (cel_material_add_hjc, cel_hjc_preset_parameters).
   integer(c_int32_t), parameter :: CEL_HJC_PARAMETERS = 20
+  ! Log levels (cel_set_log_callback).
+  integer(c_int32_t), parameter :: CEL_LOG_OFF = 0, CEL_LOG_ERROR = 1, CEL_LOG_WARN = 2, &
+       CEL_LOG_INFO = 3, CEL_LOG_DEBUG = 4, CEL_LOG_TRACE = 5
 
   type, bind(C) :: cel_config
      integer(c_int64_t) :: struct_size = 24
@@ -362,6 +365,15 @@ module cel3d
        character(kind=c_char), dimension(*), intent(in) :: name
        real(c_double), dimension(*), intent(out) :: buffer
        integer(c_int64_t), value :: len
+       integer(c_int32_t) :: st
+     end function
+     ! Log records to a bind(C) subroutine cb(level, message, user) with
+     ! integer(c_int32_t), value :: level; type(c_ptr), value :: message, user (message: C string).
+     function cel_set_log_callback(cb, user, level) bind(C, name="cel_set_log_callback") result(st)
+       import :: c_funptr, c_ptr, c_int32_t
+       type(c_funptr), value :: cb
+       type(c_ptr), value :: user
+       integer(c_int32_t), value :: level
        integer(c_int32_t) :: st
      end function
      function c_cel_field_view(sim, name, view) bind(C, name="cel_field_view") result(st)

@@ -82,6 +82,24 @@
 // Number of HJC parameters (the length of the arrays of `cel_material_add_hjc`).
 #define CEL_HJC_PARAMETERS 20
 
+// No records.
+#define CEL_LOG_OFF 0
+
+// Errors only.
+#define CEL_LOG_ERROR 1
+
+// Errors and warnings.
+#define CEL_LOG_WARN 2
+
+// Plus information (initialisation, checkpoints, restarts).
+#define CEL_LOG_INFO 3
+
+// Plus debugging detail.
+#define CEL_LOG_DEBUG 4
+
+// Everything.
+#define CEL_LOG_TRACE 5
+
 // Opaque simulation handle. Create with `cel_sim_create`, free with `cel_sim_destroy`.
 // One handle may be used by one thread at a time; many handles may exist per process.
 typedef struct cel_sim cel_sim;
@@ -135,6 +153,11 @@ typedef struct {
   // 0 = cell-centred, 1 = node-centred.
   int32_t location;
 } cel_view;
+
+// Log callback: `level` 1 error, 2 warning, 3 info, 4 debug, 5 trace; `message` is a
+// NUL-terminated UTF-8 string valid during the call only; `user` is passed through. It may be
+// called from any thread that is inside a cel3d call, so it must be thread-safe.
+typedef void (*cel_log_fn)(int32_t level, const char *message, void *user);
 
 // Readout of the projectile. Set `struct_size = sizeof(cel_projectile_state)` before the call.
 typedef struct {
@@ -386,6 +409,11 @@ int32_t cel_output_write(cel_sim *sim, const char *dir);
 // computed when read (e.g. "sie", damage) are not viewable: `CEL_ERR_UNKNOWN`, use
 // `cel_field_read`. Set `view->struct_size`. Valid until the next step, restart or destroy.
 int32_t cel_field_view(const cel_sim *sim, const char *name, cel_view *view);
+
+// Sends the library's log records at `level` (`CEL_LOG_ERROR` .. `CEL_LOG_TRACE`) and more
+// severe to `callback` (NULL or `CEL_LOG_OFF` stops them). Process-wide. Fails with
+// `CEL_ERR_WRONG_STATE` if the process already has another Rust `log` logger.
+int32_t cel_set_log_callback(cel_log_fn callback, void *user, int32_t level);
 
 // Declares the rigid projectile: nose `"ogive"` (caliber-radius-head `crh`, nose length
 // d sqrt(crh - 1/4)), `"hemisphere"` or `"flat"` (`crh` ignored); shank diameter (m), total

@@ -476,7 +476,10 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
 /// Writes a checkpoint of a running simulation to `path` atomically.
 pub fn write(sim: &Simulation, path: &Path) -> Result<()> {
     let bytes = encode(sim)?;
-    crate::io::atomic_write(path, &bytes)
+    crate::io::atomic_write(path, &bytes)?;
+    let s = sim.running("cel_sim_checkpoint")?;
+    log::info!("checkpoint {} written: cycle {}, t = {:e} s, {} bytes", path.display(), s.cycle, s.time, bytes.len());
+    Ok(())
 }
 
 /// Checks the framing (magic, version, length, checksum) and returns the payload.
@@ -611,7 +614,10 @@ pub fn read(path: &Path, threads: usize, memory_limit: usize) -> Result<Simulati
         CelError::new(Status::ErrMemory, format!("{}: cannot allocate {} MiB to read it", path.display(), len >> 20))
     })?;
     f.read_to_end(&mut bytes).map_err(|e| CelError::io(path, e))?;
-    decode(&bytes, path, threads, memory_limit)
+    let sim = decode(&bytes, path, threads, memory_limit)?;
+    let s = sim.running("cel_sim_restart")?;
+    log::info!("restarted from {}: cycle {}, t = {:e} s", path.display(), s.cycle, s.time);
+    Ok(sim)
 }
 
 /// Name of the periodic checkpoint of a cycle (the runner's `--checkpoint-every`).

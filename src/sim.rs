@@ -467,6 +467,15 @@ impl Simulation {
             solver.update_eos();
             solver.initial = solver.totals();
         });
+        log::info!(
+            "initialised {}x{}x{} cells ({} threads, about {} MiB of fields), materials: {}",
+            solver.grid.cells[0],
+            solver.grid.cells[1],
+            solver.grid.cells[2],
+            pool.current_num_threads(),
+            (solver.grid.cell_len() * bytes_per_cell(&self.materials)) >> 20,
+            self.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+        );
         self.history.push(HistoryRow {
             time: 0.0,
             cycle: 0,
@@ -819,6 +828,7 @@ impl Simulation {
             }
             Err(e) => {
                 if e.status == Status::ErrUnstable {
+                    log::error!("{}", e.message);
                     self.poison(&e.message);
                 }
                 Err(e)

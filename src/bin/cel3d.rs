@@ -115,8 +115,29 @@ enum Cmd {
     },
 }
 
+/// The runner's `log` sink: the library's warnings on stderr (its errors come back as the
+/// commands' results, printed once by `main`).
+struct Warnings;
+
+impl log::Log for Warnings {
+    fn enabled(&self, m: &log::Metadata) -> bool {
+        m.level() == log::Level::Warn
+    }
+    fn log(&self, r: &log::Record) {
+        if self.enabled(r.metadata()) {
+            eprintln!("cel3d: warning: {}", r.args());
+        }
+    }
+    fn flush(&self) {}
+}
+
+static WARNINGS: Warnings = Warnings;
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if log::set_logger(&WARNINGS).is_ok() {
+        log::set_max_level(log::LevelFilter::Warn);
+    }
     let result = match cli.cmd {
         Cmd::Run { scene, out, threads, quiet, cell, checkpoint_every, restart } => {
             run(RunArgs { path: scene, out, threads, quiet, cell, checkpoint_every, restart })
@@ -358,7 +379,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     let ncell: usize = cells.iter().product();
     let mem = ncell as f64 * cel3d::fields::bytes_per_cell(&sim.materials) as f64 / (1 << 20) as f64;
     eprintln!(
-        "cel3d {} | scene {} ({}) | {}x{}x{} = {} cells | materials: {} | threads {} | fields ~{:.0} MiB | output {}",
+        "cel3d {} | scene {} ({}) | {}x{}x{} = {} cells | materials: {} | threads {} | ranks 1 | fields ~{:.0} MiB | output {}",
         cel3d::VERSION,
         path.display(),
         spec.title,

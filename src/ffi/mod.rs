@@ -13,6 +13,7 @@ use crate::sim::Simulation;
 
 pub mod describe;
 pub mod field;
+pub mod log;
 pub mod projectile;
 pub mod sim;
 pub mod verify;
@@ -70,7 +71,7 @@ thread_local! {
     static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
 }
 
-fn to_cstring(s: &str) -> CString {
+pub(crate) fn to_cstring(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).unwrap_or_default()
 }
 

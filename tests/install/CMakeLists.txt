@@ -1,0 +1,15 @@
+# An out-of-tree host project: builds cel3d's C and Fortran examples against an installed
+# cel3d found with find_package(cel3d CONFIG) (set CMAKE_PREFIX_PATH to the prefix).
+cmake_minimum_required(VERSION 3.22)
+project(cel3d_host LANGUAGES C)
+option(WITH_FORTRAN "also build the Fortran host" ON)
+find_package(cel3d 0.1 CONFIG REQUIRED)
+add_executable(host_sod_shared ${EXAMPLES}/c-examples/sod.c)
+target_link_libraries(host_sod_shared PRIVATE cel3d::cel3d m)
+add_executable(host_sod_static ${EXAMPLES}/c-examples/sod.c)
+target_link_libraries(host_sod_static PRIVATE cel3d::cel3d_static m)
+if(WITH_FORTRAN)
+  enable_language(Fortran)
+  add_executable(host_sedov_fortran ${EXAMPLES}/fortran-examples/sedov.f90)
+  target_link_libraries(host_sedov_fortran PRIVATE cel3d::fortran)
+endif()
