@@ -147,3 +147,7 @@ endif()
 # with find_package(cel3d) and with plain cc/gfortran + pkg-config (tests/install/run.sh).
 add_test(NAME install_and_build COMMAND ${CMAKE_SOURCE_DIR}/tests/install/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(install_and_build PROPERTIES LABELS "install" TIMEOUT 600)
+
+# The XDMF time series and HDF5 fields read back with h5py and an XML parser (tests/readback)
+add_test(NAME xdmf_readback COMMAND ${CMAKE_SOURCE_DIR}/tests/readback/run.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${CEL3D_LIBDIR}/cel3d)
+set_tests_properties(xdmf_readback PROPERTIES LABELS "output" TIMEOUT 600)

@@ -10,6 +10,12 @@
 
 static int failures = 0;
 static int log_records = 0;
+/* inside-function for cel_region_fill_function: a sphere of radius 0.3 about (0.5, 0.5, 0.5) */
+static double ball(const double *x, void *user) {
+  (void)user;
+  double r2 = (x[0] - 0.5) * (x[0] - 0.5) + (x[1] - 0.5) * (x[1] - 0.5) + (x[2] - 0.5) * (x[2] - 0.5);
+  return sqrt(r2) - 0.3;
+}
 static void on_log(int32_t level, const char *message, void *user) {
   (void)user;
   if (level >= CEL_LOG_ERROR && level <= CEL_LOG_TRACE && message != NULL) ++log_records;
@@ -76,6 +82,8 @@ int main(void) {
     expect("fill_box NULL handle", cel_region_fill_box(NULL, 0, lo, hi, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
     expect("fill_sphere NULL handle", cel_region_fill_sphere(NULL, 0, lo, 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
     expect("fill_cylinder NULL handle", cel_region_fill_cylinder(NULL, 0, lo, hi, 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("fill_stl NULL handle", cel_region_fill_stl(NULL, 0, "x.stl", 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
+    expect("fill_function NULL handle", cel_region_fill_function(NULL, 0, ball, NULL, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
     expect("fill_fractions NULL handle", cel_region_fill_fractions(NULL, 0, buf, 8, 1.0, 1.0, v3), CEL_ERR_NULL, "sim");
     expect("deposit NULL handle", cel_region_deposit_energy(NULL, lo, 0.0, 1.0), CEL_ERR_NULL, "sim");
     expect("velocity_set_radial NULL handle", cel_velocity_set_radial(NULL, lo, -1.0), CEL_ERR_NULL, "sim");
@@ -223,6 +231,8 @@ int main(void) {
   expect("box empty", cel_region_fill_box(sim, 0, hi, lo, 1.0, 1.0, v3), CEL_ERR_ARG, "hi");
   expect("sphere negative radius", cel_region_fill_sphere(sim, 0, lo, -1.0, 1.0, 1.0, v3), CEL_ERR_ARG, "radius");
   expect("cylinder zero axis", cel_region_fill_cylinder(sim, 0, lo, v3, 1.0, 1.0, 1.0, v3), CEL_ERR_ARG, "axis");
+  expect("stl before grid", cel_region_fill_stl(sim, 0, "/nonexistent.stl", 1.0, 1.0, 1.0, v3), CEL_ERR_IO, "nonexistent");
+  expect("function before grid", cel_region_fill_function(sim, 0, ball, NULL, 1.0, 1.0, v3), CEL_ERR_WRONG_STATE, "axes");
   expect("fractions before grid", cel_region_fill_fractions(sim, 0, buf, 8, 1.0, 1.0, v3), CEL_ERR_WRONG_STATE, "axes");
   expect("deposit zero energy", cel_region_deposit_energy(sim, lo, 0.0, 0.0), CEL_ERR_ARG, "energy");
   expect("control unknown", cel_sim_set_control(sim, "warp", 1.0), CEL_ERR_UNKNOWN, "warp");
@@ -231,6 +241,13 @@ int main(void) {
 
   /* a valid small problem */
   for (int d = 0; d < 3; ++d) expect("grid ok", cel_grid_set_uniform(sim, d, 0.0, 1.0, 2), CEL_OK, NULL);
+  expect("stl NULL path", cel_region_fill_stl(sim, 0, NULL, 1.0, 1.0, 1.0, v3), CEL_ERR_NULL, "path");
+  expect("stl bad scale", cel_region_fill_stl(sim, 0, "x.stl", -1.0, 1.0, 1.0, v3), CEL_ERR_ARG, "scale");
+  expect("stl missing file", cel_region_fill_stl(sim, 0, "no-such.stl", 1.0, 1.0, 1.0, v3), CEL_ERR_IO, "no-such.stl");
+  expect("stl unknown material", cel_region_fill_stl(sim, 9, "x.stl", 1.0, 1.0, 1.0, v3), CEL_ERR_UNKNOWN, "material");
+  expect("function NULL", cel_region_fill_function(sim, 0, NULL, NULL, 1.0, 1.0, v3), CEL_ERR_NULL, "inside");
+  expect("function zero density", cel_region_fill_function(sim, 0, ball, NULL, 0.0, 1.0, v3), CEL_ERR_ARG, "density");
+  expect("function ok", cel_region_fill_function(sim, 0, ball, NULL, 2.0, 1.0, v3), CEL_OK, NULL);
   expect("fractions wrong length", cel_region_fill_fractions(sim, 0, buf, 5, 1.0, 1.0, v3), CEL_ERR_SIZE, "length");
   double fr[8] = {0, 0.5, 1, 1, 2.0, 0, 0, 0};
   expect("fractions out of [0,1]", cel_region_fill_fractions(sim, 0, fr, 8, 1.0, 1.0, v3), CEL_ERR_ARG, "fractions");

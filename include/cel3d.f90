@@ -376,6 +376,29 @@ module cel3d
        integer(c_int32_t), value :: level
        integer(c_int32_t) :: st
      end function
+     function c_cel_region_fill_stl(sim, material, path, scale, density, sie, velocity) &
+          bind(C, name="cel_region_fill_stl") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       character(kind=c_char), dimension(*), intent(in) :: path
+       real(c_double), value :: scale, density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
+     ! inside: a bind(C) function f(x, user) result(v) with real(c_double), intent(in) :: x(3);
+     ! type(c_ptr), value :: user; real(c_double) :: v (<= 0 inside), passed as c_funloc(f).
+     function cel_region_fill_function(sim, material, inside, user, density, sie, velocity) &
+          bind(C, name="cel_region_fill_function") result(st)
+       import :: c_ptr, c_funptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       type(c_funptr), value :: inside
+       type(c_ptr), value :: user
+       real(c_double), value :: density, sie
+       real(c_double), dimension(3), intent(in) :: velocity
+       integer(c_int32_t) :: st
+     end function
      function c_cel_field_view(sim, name, view) bind(C, name="cel_field_view") result(st)
        import :: c_ptr, c_char, c_int32_t, cel_view
        type(c_ptr), value :: sim
@@ -614,6 +637,16 @@ contains
     a = v%offset + 1
     b = v%offset + v%shape
     view => full(a(1):b(1), a(2):b(2), a(3):b(3))
+  end function
+
+  !> Fills the closed surface of an STL file; scale = metres per file unit.
+  function cel_region_fill_stl(sim, material, path, scale, density, sie, velocity) result(st)
+    type(c_ptr), intent(in) :: sim
+    integer(c_int32_t), intent(in) :: material
+    character(len=*), intent(in) :: path
+    real(c_double), intent(in) :: scale, density, sie, velocity(3)
+    integer(c_int32_t) :: st
+    st = c_cel_region_fill_stl(sim, material, trim(path) // c_null_char, scale, density, sie, velocity)
   end function
 
   function cel_output_write(sim, dir) result(st)

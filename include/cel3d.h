@@ -104,6 +104,10 @@
 // One handle may be used by one thread at a time; many handles may exist per process.
 typedef struct cel_sim cel_sim;
 
+// Host geometry test for `cel_region_fill_function`: `x` points to 3 doubles (m); return a
+// value <= 0 inside the solid and > 0 outside (a signed distance, or -1 / +1).
+typedef double (*cel_inside_fn)(const double *x, void *user);
+
 // Conserved totals of the domain. Set `struct_size = sizeof(cel_summary)` before the call.
 typedef struct {
   // `sizeof(cel_summary)` as compiled by the caller (in).
@@ -368,6 +372,31 @@ int32_t cel_region_fill_fractions(cel_sim *sim,
                                   double density,
                                   double sie,
                                   const double *velocity);
+
+// Fills the closed triangulated surface of an STL file (`path`, ASCII or binary) with
+// `material`: the volume fraction of each cell by sub-cell sampling (control `fill_samples`).
+// `scale` is metres per file unit (1 for m, 0.001 for mm). Set the grid first. An open
+// surface, an unreadable file or a surface outside the grid is refused with the reason;
+// zero-area triangles are dropped, and a surface far larger or smaller than the grid is
+// warned about through the log callback. See `cel_region_fill_all` for the other arguments.
+int32_t cel_region_fill_stl(cel_sim *sim,
+                            int32_t material,
+                            const char *path,
+                            double scale,
+                            double density,
+                            double sie,
+                            const double *velocity);
+
+// Fills where the host's `inside` function is <= 0, by sub-cell sampling (control
+// `fill_samples` per axis; the function is called at every sample point of every cell, during
+// this call only). Set the grid first. See `cel_region_fill_all` for the other arguments.
+int32_t cel_region_fill_function(cel_sim *sim,
+                                 int32_t material,
+                                 cel_inside_fn inside,
+                                 void *user,
+                                 double density,
+                                 double sie,
+                                 const double *velocity);
 
 // Adds `energy` (J, inside the domain: for an octant, an eighth of the full blast) to the
 // cells whose centre lies within `radius` (m) of `centre`, shared by mass; with radius 0 (or

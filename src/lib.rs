@@ -10,6 +10,7 @@ pub mod driver;
 pub mod error;
 pub mod ffi;
 pub mod fields;
+pub mod fuzzing;
 pub mod hjc;
 pub mod io;
 pub mod kernels;
@@ -19,9 +20,11 @@ pub mod mesh;
 pub mod par;
 pub mod presets;
 pub mod projectile;
+pub mod rebar;
 pub mod regions;
 pub mod scene;
 pub mod sim;
+pub mod stl;
 pub mod verify;
 
 /// Library version (from Cargo.toml).

@@ -151,6 +151,10 @@ struct RegionSpec {
     sie: Option<f64>,
     pressure: Option<f64>,
     velocity: Option<[f64; 3]>,
+    /// STL file (shape = "stl"), relative to the scene file.
+    file: Option<String>,
+    /// Metres per STL unit (shape = "stl"; default 1).
+    scale: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -397,12 +401,29 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         }
         sim.add_material(mat).map_err(ctx(what))?;
     }
+    // controls before the regions: fills computed while describing (STL) use fill_samples
+    // cfl_unchecked first: it decides which cfl values the others may set
+    let (first, rest): (Vec<_>, Vec<_>) = f.controls.iter().partition(|(k, _)| k.as_str() == "cfl_unchecked");
+    for (k, v) in first.into_iter().chain(rest) {
+        sim.set_control(k, *v).map_err(ctx(format!("controls.{k}")))?;
+    }
     for (i, r) in f.regions.iter().enumerate() {
         let what = format!("regions[{i}]");
         let need3 =
             |v: Option<[f64; 3]>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
         let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
+        let mut surface = None;
         let shape = match r.shape.as_str() {
+            "stl" => {
+                let file = r.file.as_ref().ok_or_else(|| at(&what, "shape 'stl' needs file".to_string()))?;
+                let full = path.parent().unwrap_or(Path::new(".")).join(file);
+                let (sf, notes) = crate::stl::read(&full, r.scale.unwrap_or(1.0)).map_err(ctx(what.clone()))?;
+                if notes.degenerate > 0 {
+                    log::warn!("{}: {} zero-area triangles dropped", full.display(), notes.degenerate);
+                }
+                surface = Some(sf);
+                Shape::All // replaced by the surface's fractions below
+            }
             "all" => Shape::All,
             "box" => Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? },
             "sphere" => Shape::Sphere { centre: need3(r.centre, "centre")?, radius: need(r.radius, "radius")? },
@@ -412,7 +433,7 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                 radius: need(r.radius, "radius")?,
             },
             other => {
-                return Err(at(&what, format!("unknown shape '{other}' (all, box, sphere, cylinder)")));
+                return Err(at(&what, format!("unknown shape '{other}' (all, box, sphere, cylinder, stl)")));
             }
         };
         let material = sim.material_id(&r.material).map_err(ctx(what.clone()))?;
@@ -423,8 +444,12 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
             _ => return Err(at(&what, format!("give sie or pressure, not both"))),
         };
         let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
-        sim.add_region(Region { material, shape, density, thermo, velocity: r.velocity.unwrap_or([0.0; 3]) })
-            .map_err(ctx(what))?;
+        let velocity = r.velocity.unwrap_or([0.0; 3]);
+        match &surface {
+            Some(sf) => sim.add_surface_region(material, sf, density, thermo, velocity),
+            None => sim.add_region(Region { material, shape, density, thermo, velocity }),
+        }
+        .map_err(ctx(what))?;
     }
     if let Some((i, why)) = sim.region_outside_grid() {
         return Err(at(&format!("regions[{i}]"), why));
@@ -439,11 +464,6 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         }
         sim.add_velocity(VelocityInit::Radial { centre: v.centre, speed: v.speed })
             .map_err(ctx(format!("velocity[{i}]")))?;
-    }
-    // cfl_unchecked first: it decides which cfl values the others may set
-    let (first, rest): (Vec<_>, Vec<_>) = f.controls.iter().partition(|(k, _)| k.as_str() == "cfl_unchecked");
-    for (k, v) in first.into_iter().chain(rest) {
-        sim.set_control(k, *v).map_err(ctx(format!("controls.{k}")))?;
     }
     if let Some(t) = f.run.threads {
         sim.threads = t;

@@ -99,6 +99,9 @@ pub struct Simulation {
     pub solver: Option<Solver>,
     /// This handle's thread pool.
     pub pool: Option<rayon::ThreadPool>,
+    /// The worker threads of `pool`: dropping the handle joins them, so no thread of a
+    /// destroyed handle outlives `cel_sim_destroy`.
+    pub pool_workers: std::sync::Arc<std::sync::Mutex<Vec<std::thread::JoinHandle<()>>>>,
     /// Last error message of this handle.
     pub last_error: String,
     /// Why the handle was poisoned.
@@ -132,6 +135,17 @@ impl Default for Simulation {
     }
 }
 
+impl Drop for Simulation {
+    /// Stops the pool and joins its workers.
+    fn drop(&mut self) {
+        drop(self.pool.take());
+        let workers = std::mem::take(&mut *self.pool_workers.lock().unwrap_or_else(|e| e.into_inner()));
+        for w in workers {
+            let _ = w.join();
+        }
+    }
+}
+
 impl Simulation {
     /// An empty description with symmetry boundaries.
     pub fn new() -> Simulation {
@@ -149,6 +163,7 @@ impl Simulation {
             memory_limit: 0,
             solver: None,
             pool: None,
+            pool_workers: Default::default(),
             last_error: String::new(),
             poison_reason: String::new(),
             history_every: 1,
@@ -279,6 +294,72 @@ impl Simulation {
         }
         self.regions.push(r);
         Ok(())
+    }
+
+    /// The grid of the axes set so far (for fills computed while describing).
+    fn described_grid(&self, call: &str) -> Result<Grid> {
+        let axes: Vec<&Axis> = self
+            .axes
+            .iter()
+            .map(|a| a.as_ref())
+            .collect::<Option<_>>()
+            .ok_or_else(|| CelError::state(format!("{call}: set all three grid axes first")))?;
+        Ok(Grid::new([axes[0], axes[1], axes[2]]))
+    }
+
+    /// Fills a closed surface (metres): its volume fraction per cell by sub-cell sampling
+    /// (`fill_samples` per axis). Refuses a surface that misses the grid; warns through `log`
+    /// when it is far larger or smaller than the grid (a units slip).
+    pub fn add_surface_region(
+        &mut self,
+        material: usize,
+        surface: &crate::stl::Surface,
+        density: f64,
+        thermo: Thermo,
+        velocity: [f64; 3],
+    ) -> Result<()> {
+        self.need(Phase::Describing, "cel_region_fill_stl")?;
+        let grid = self.described_grid("cel_region_fill_stl")?;
+        let (lo, hi) = surface.bounds;
+        let g = |d: usize| (grid.nodes[d][GHOST], grid.nodes[d][GHOST + grid.cells[d]]);
+        let span = |a: f64, b: f64| b - a;
+        for d in 0..3 {
+            let (a, b) = g(d);
+            if hi[d] <= a || lo[d] >= b {
+                return Err(CelError::arg(
+                    "path",
+                    format!(
+                        "the surface spans [{:e}, {:e}] m on axis {d}, outside the grid [{a:e}, {b:e}] m: check the \
+                         scale (metres per file unit, e.g. 0.001 for a file in mm)",
+                        lo[d], hi[d]
+                    ),
+                ));
+            }
+            let ratio = span(lo[d], hi[d]) / span(a, b);
+            if !(1e-2..=1e2).contains(&ratio) {
+                log::warn!(
+                    "the STL surface is {ratio:.3e} times the grid's extent on axis {d}: is the scale (metres per file unit) right?"
+                );
+            }
+        }
+        let fractions = surface.fractions(&grid, self.fill_samples);
+        self.add_region(Region { material, shape: Shape::Fractions(fractions), density, thermo, velocity })
+    }
+
+    /// Fills where `inside(x)` holds (a host's signed distance or inside/outside test), by
+    /// sub-cell sampling (`fill_samples` per axis).
+    pub fn add_function_region(
+        &mut self,
+        material: usize,
+        inside: impl Fn([f64; 3]) -> bool,
+        density: f64,
+        thermo: Thermo,
+        velocity: [f64; 3],
+    ) -> Result<()> {
+        self.need(Phase::Describing, "cel_region_fill_function")?;
+        let grid = self.described_grid("cel_region_fill_function")?;
+        let fractions = crate::regions::sampled_fractions(&grid, self.fill_samples, inside);
+        self.add_region(Region { material, shape: Shape::Fractions(fractions), density, thermo, velocity })
     }
 
     /// Adds a radial velocity field.
@@ -533,8 +614,14 @@ impl Simulation {
             ));
         }
         let threads = resolve_threads(self.threads);
+        let workers = self.pool_workers.clone();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
+            .spawn_handler(move |thread| {
+                let h = std::thread::Builder::new().name(format!("cel3d-{}", thread.index())).spawn(|| thread.run())?;
+                workers.lock().unwrap_or_else(|e| e.into_inner()).push(h);
+                Ok(())
+            })
             .build()
             .map_err(|e| CelError::new(Status::ErrArg, format!("cannot build a pool of {threads} threads: {e}")))?;
         let fields = pool.install(|| Fields::allocate(&grid, &self.materials))?;

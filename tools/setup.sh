@@ -2,7 +2,7 @@
 # Installs the system packages cel3d needs on Debian 12 (as root), if any is missing.
 # The Rust toolchain (cargo >= 1.89, edition 2024) must already be on PATH.
 set -euo pipefail
-pkgs=(gfortran cmake pkg-config libhdf5-dev hdf5-tools valgrind)
+pkgs=(gfortran cmake pkg-config libhdf5-dev hdf5-tools valgrind python3-venv)
 missing=()
 for p in "${pkgs[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -396,6 +396,65 @@ pub unsafe extern "C" fn cel_region_fill_fractions(
     })
 }
 
+/// Fills the closed triangulated surface of an STL file (`path`, ASCII or binary) with
+/// `material`: the volume fraction of each cell by sub-cell sampling (control `fill_samples`).
+/// `scale` is metres per file unit (1 for m, 0.001 for mm). Set the grid first. An open
+/// surface, an unreadable file or a surface outside the grid is refused with the reason;
+/// zero-area triangles are dropped, and a surface far larger or smaller than the grid is
+/// warned about through the log callback. See `cel_region_fill_all` for the other arguments.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_region_fill_stl(
+    sim: *mut cel_sim,
+    material: i32,
+    path: *const c_char,
+    scale: f64,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_stl", sim, |s| {
+        let p = arg_str("path", path)?;
+        let m = material_arg(s, material)?;
+        let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+        let (surface, notes) = crate::stl::read(std::path::Path::new(p), scale)?;
+        if notes.degenerate > 0 {
+            log::warn!("{p}: {} zero-area triangles dropped", notes.degenerate);
+        }
+        s.add_surface_region(m, &surface, density, Thermo::Sie(sie), velocity)?;
+        Ok(CEL_OK)
+    })
+}
+
+/// Host geometry test for `cel_region_fill_function`: `x` points to 3 doubles (m); return a
+/// value <= 0 inside the solid and > 0 outside (a signed distance, or -1 / +1).
+pub type cel_inside_fn = Option<unsafe extern "C" fn(x: *const f64, user: *mut std::ffi::c_void) -> f64>;
+
+/// Fills where the host's `inside` function is <= 0, by sub-cell sampling (control
+/// `fill_samples` per axis; the function is called at every sample point of every cell, during
+/// this call only). Set the grid first. See `cel_region_fill_all` for the other arguments.
+#[unsafe(no_mangle)]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn cel_region_fill_function(
+    sim: *mut cel_sim,
+    material: i32,
+    inside: cel_inside_fn,
+    user: *mut std::ffi::c_void,
+    density: f64,
+    sie: f64,
+    velocity: *const f64,
+) -> i32 {
+    guard("cel_region_fill_function", sim, |s| {
+        let f = inside.ok_or_else(|| CelError::new(Status::ErrNull, "argument 'inside' is NULL"))?;
+        let m = material_arg(s, material)?;
+        let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+        // SAFETY: the host's function with the host's user pointer, on a 3-double point.
+        let test = |x: [f64; 3]| unsafe { f(x.as_ptr(), user) } <= 0.0;
+        s.add_function_region(m, test, density, Thermo::Sie(sie), velocity)?;
+        Ok(CEL_OK)
+    })
+}
+
 /// Adds `energy` (J, inside the domain: for an octant, an eighth of the full blast) to the
 /// cells whose centre lies within `radius` (m) of `centre`, shared by mass; with radius 0 (or
 /// no centre inside) the cell holding `centre` gets it all. Applied after the regions.

@@ -1,0 +1,305 @@
+//! Reinforcing bars as Lagrangian particles (seed section 3, issue 6): bar geometry, particle
+//! seeding (seed Step 1, Eqs. 15-17) and the overlap volumes between a particle's influence
+//! domain and the Eulerian cells (seed Step 2, Eqs. 18-21).
+//!
+//! Status: geometry, seeding and overlaps only. The mappings between cells and particles
+//! (Eqs. 22-26), the particles' material update and the coupling into the cycle are not built
+//! yet; no scene or API call creates particles.
+//!
+//! Beyond the seed: the seed fills whole cells that a bar touches with particles; here a
+//! particle is kept only if its centre lies inside the bar, so the bar's volume is resolved to
+//! the particle spacing (Delta x / eta), not to whole cells.
+
+use crate::error::{CelError, Result, check_finite, check_positive};
+use crate::mesh::{GHOST, Grid};
+
+/// A straight bar: a solid cylinder from `start` to `end` (m) of `diameter` (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bar {
+    /// Axis start, m.
+    pub start: [f64; 3],
+    /// Axis end, m.
+    pub end: [f64; 3],
+    /// Diameter, m.
+    pub diameter: f64,
+    /// Material index of the bar's steel.
+    pub material: usize,
+    /// Bar id (for output and bookkeeping).
+    pub id: usize,
+}
+
+impl Bar {
+    /// Validates the geometry.
+    pub fn validate(&self) -> Result<()> {
+        for v in self.start.iter().chain(&self.end) {
+            check_finite("bar end point", *v)?;
+        }
+        check_positive("diameter", self.diameter)?;
+        if self.length() <= 0.0 {
+            return Err(CelError::arg("end", "a bar needs distinct start and end points"));
+        }
+        Ok(())
+    }
+
+    /// Axis length, m.
+    pub fn length(&self) -> f64 {
+        (0..3).map(|d| (self.end[d] - self.start[d]).powi(2)).sum::<f64>().sqrt()
+    }
+
+    /// True if `p` lies inside the bar (within the radius of the axis segment).
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        let a: [f64; 3] = std::array::from_fn(|d| self.end[d] - self.start[d]);
+        let r: [f64; 3] = std::array::from_fn(|d| p[d] - self.start[d]);
+        let len2: f64 = a.iter().map(|x| x * x).sum();
+        let t = (0..3).map(|d| r[d] * a[d]).sum::<f64>() / len2;
+        if !(0.0..=1.0).contains(&t) {
+            return false;
+        }
+        let perp2: f64 = (0..3).map(|d| (r[d] - t * a[d]).powi(2)).sum();
+        perp2 <= 0.25 * self.diameter * self.diameter
+    }
+
+    /// Axis-aligned bounds, m.
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let r = 0.5 * self.diameter;
+        (
+            std::array::from_fn(|d| self.start[d].min(self.end[d]) - r),
+            std::array::from_fn(|d| self.start[d].max(self.end[d]) + r),
+        )
+    }
+}
+
+/// Lagrangian particles, structure of arrays.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Particles {
+    /// Centres, m.
+    pub position: [Vec<f64>; 3],
+    /// Influence-domain edges Delta L_p (seed Eq. 15), m.
+    pub size: [Vec<f64>; 3],
+    /// Mass rho0 V_p (seed Eq. 17), kg.
+    pub mass: Vec<f64>,
+    /// Bar id.
+    pub bar: Vec<usize>,
+    /// Material index.
+    pub material: Vec<usize>,
+}
+
+impl Particles {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.mass.len()
+    }
+    /// True when there are none.
+    pub fn is_empty(&self) -> bool {
+        self.mass.is_empty()
+    }
+    /// Influence-domain volume of particle `p`, m^3.
+    pub fn volume(&self, p: usize) -> f64 {
+        self.size[0][p] * self.size[1][p] * self.size[2][p]
+    }
+}
+
+/// Seeds `eta` particles per axis (seed Eq. 16: at x_lo + (delta - 1/2) Delta x / eta,
+/// delta = 1..eta) in every cell a bar's bounds touch, keeping those whose centre lies inside
+/// the bar; mass rho0 V_p with the bar material's reference density `rho0[material]`.
+pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Particles> {
+    if eta < 2 {
+        return Err(CelError::arg("eta", format!("must be at least 2 (seed Step 1), got {eta}")));
+    }
+    let mut out = Particles::default();
+    for bar in bars {
+        bar.validate()?;
+        let density = *rho0.get(bar.material).ok_or_else(|| CelError::unknown("material id", bar.material))?;
+        let (lo, hi) = bar.bounds();
+        let range = |d: usize| {
+            let n = &grid.nodes[d];
+            let first = (GHOST..GHOST + grid.cells[d]).find(|&i| n[i + 1] > lo[d]).unwrap_or(GHOST + grid.cells[d]);
+            let last = (GHOST..GHOST + grid.cells[d]).rev().find(|&i| n[i] < hi[d]).map_or(GHOST, |i| i + 1);
+            first..last.max(first)
+        };
+        let (ri, rj, rk) = (range(0), range(1), range(2));
+        for k in rk.clone() {
+            for j in rj.clone() {
+                for i in ri.clone() {
+                    let idx = [i, j, k];
+                    let lo_c: [f64; 3] = std::array::from_fn(|d| grid.nodes[d][idx[d]]);
+                    let dl: [f64; 3] = std::array::from_fn(|d| (grid.nodes[d][idx[d] + 1] - lo_c[d]) / eta as f64);
+                    for c in 0..eta {
+                        for b in 0..eta {
+                            for a in 0..eta {
+                                let m = [a, b, c];
+                                let p: [f64; 3] = std::array::from_fn(|d| lo_c[d] + (m[d] as f64 + 0.5) * dl[d]);
+                                if !bar.contains(p) {
+                                    continue;
+                                }
+                                for d in 0..3 {
+                                    out.position[d].push(p[d]);
+                                    out.size[d].push(dl[d]);
+                                }
+                                out.mass.push(density * dl[0] * dl[1] * dl[2]);
+                                out.bar.push(bar.id);
+                                out.material.push(bar.material);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Overlap of the intervals [a0, a1] and [b0, b1].
+#[inline]
+fn overlap_1d(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
+    (a1.min(b1) - a0.max(b0)).max(0.0)
+}
+
+/// Overlap volumes V_f of the influence box (centre `p`, edges `dl`) with the cells of the
+/// grid: the up-to-8 cells it touches as (padded cell index, m^3), zero overlaps left out. Each
+/// volume is the product of the three one-dimensional overlaps, which is the seed's Eq. 18 (and
+/// its class 1-3 reductions, Eqs. 19-21) in closed form. Parts outside the interior are dropped.
+pub fn overlaps(grid: &Grid, p: [f64; 3], dl: [f64; 3]) -> ([(usize, f64); 8], usize) {
+    // per axis: up to two (cell, overlap) pairs
+    let mut axis = [[(0usize, 0.0f64); 2]; 3];
+    let mut count = [0usize; 3];
+    for d in 0..3 {
+        let n = &grid.nodes[d];
+        let (a, b) = (p[d] - 0.5 * dl[d], p[d] + 0.5 * dl[d]);
+        let interior = GHOST..GHOST + grid.cells[d];
+        // the cell holding the centre (clamped to the interior)
+        let c = n[GHOST..GHOST + grid.cells[d] + 1].partition_point(|&x| x <= p[d]).saturating_sub(1) + GHOST;
+        let c = c.clamp(interior.start, interior.end - 1);
+        for cell in [c.wrapping_sub(1), c, c + 1] {
+            if !interior.contains(&cell) {
+                continue;
+            }
+            let o = overlap_1d(a, b, n[cell], n[cell + 1]);
+            if o > 0.0 && count[d] < 2 {
+                axis[d][count[d]] = (cell, o);
+                count[d] += 1;
+            }
+        }
+    }
+    let mut out = [(0usize, 0.0f64); 8];
+    let mut m = 0;
+    for &(k, oz) in &axis[2][..count[2]] {
+        for &(j, oy) in &axis[1][..count[1]] {
+            for &(i, ox) in &axis[0][..count[0]] {
+                out[m] = (grid.c(i, j, k), ox * oy * oz);
+                m += 1;
+            }
+        }
+    }
+    (out, m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::Axis;
+
+    fn grid(n: usize, h: f64) -> Grid {
+        let a = Axis::uniform(0.0, n as f64 * h, n).unwrap();
+        Grid::new([&a, &a, &a])
+    }
+
+    /// The seed's Eq. 18 factor on one axis: |L + alpha l dL/2 - (x_E + l dX/2)| for the own
+    /// cell (alpha = -1) and the neighbour on the side of the particle (alpha = +1), or, when
+    /// the box does not cross a face on this axis (classes 1-3), dL for the own cell and 0 for
+    /// the neighbour.
+    fn seed_factor(l_p: f64, dl: f64, x_e: f64, dx: f64, alpha: f64) -> f64 {
+        let l = if l_p > x_e { 1.0 } else { -1.0 };
+        let crosses = (l_p - x_e).abs() + 0.5 * dl > 0.5 * dx;
+        if !crosses {
+            return if alpha < 0.0 { dl } else { 0.0 };
+        }
+        (l_p + alpha * l * 0.5 * dl - (x_e + l * 0.5 * dx)).abs()
+    }
+
+    #[test]
+    fn overlaps_match_the_seed_class_formulas_for_all_27_relationships() {
+        let h = 0.1;
+        let g = grid(5, h);
+        let dl = [h / 4.0, h / 3.0, h / 5.0];
+        let centre = 2.5 * h; // centre of interior cell 2 on every axis
+        // on each axis: inside the cell, crossing the low face, crossing the high face
+        let offsets = |d: usize| [0.0, -0.5 * h + 0.2 * dl[d], 0.5 * h - 0.3 * dl[d]];
+        let mut classes = [0usize; 4];
+        for ox in offsets(0) {
+            for oy in offsets(1) {
+                for oz in offsets(2) {
+                    let p = [centre + ox, centre + oy, centre + oz];
+                    let (got, n) = overlaps(&g, p, dl);
+                    let crossing = [ox, oy, oz].iter().filter(|o| **o != 0.0).count();
+                    classes[crossing] += 1;
+                    assert_eq!(n, 1 << crossing, "class {} has {} cells", crossing + 1, 1 << crossing);
+                    // seed Table 3 signs; Table 2 cells (neighbour on the particle's side)
+                    for (alpha, beta, gamma) in [
+                        (-1.0, -1.0, -1.0),
+                        (1.0, -1.0, -1.0),
+                        (-1.0, 1.0, -1.0),
+                        (1.0, 1.0, -1.0),
+                        (-1.0, -1.0, 1.0),
+                        (1.0, -1.0, 1.0),
+                        (-1.0, 1.0, 1.0),
+                        (1.0, 1.0, 1.0),
+                    ] {
+                        let v = seed_factor(p[0], dl[0], centre, h, alpha)
+                            * seed_factor(p[1], dl[1], centre, h, beta)
+                            * seed_factor(p[2], dl[2], centre, h, gamma);
+                        let side = |o: f64, s: f64| -> usize {
+                            let own = GHOST + 2;
+                            if s < 0.0 {
+                                own
+                            } else if o < 0.0 {
+                                own - 1
+                            } else {
+                                own + 1
+                            }
+                        };
+                        let cell = g.c(side(ox, alpha), side(oy, beta), side(oz, gamma));
+                        let mine = got[..n].iter().find(|(c, _)| *c == cell).map_or(0.0, |x| x.1);
+                        // round-off: coordinates of order the cell position (2.5 h) enter
+                        // differences of order the particle size (h/5)
+                        assert!(
+                            (mine - v).abs() <= 1e-13 * dl.iter().product::<f64>(),
+                            "{p:?} {alpha} {beta} {gamma}: {mine} vs {v}"
+                        );
+                    }
+                    let total: f64 = got[..n].iter().map(|x| x.1).sum();
+                    let vp: f64 = dl.iter().product();
+                    assert!((total - vp).abs() < 1e-13 * vp, "partition of the influence domain");
+                }
+            }
+        }
+        // seed Table 1: 1 relationship of class 1, 6 of class 2, 12 of class 3, 8 of class 4
+        assert_eq!(classes, [1, 6, 12, 8]);
+    }
+
+    #[test]
+    fn seeded_bar_volume_converges_to_the_cylinder() {
+        let h = 0.01;
+        let g = grid(20, h);
+        let bar = Bar { start: [0.023, 0.1, 0.1], end: [0.177, 0.1, 0.1], diameter: 0.016, material: 0, id: 7 };
+        let exact = std::f64::consts::PI * 0.008 * 0.008 * bar.length();
+        for eta in [2, 4, 8, 16] {
+            let p = seed(&g, &[bar], eta, &[7850.0]).unwrap();
+            let v: f64 = (0..p.len()).map(|i| p.volume(i)).sum();
+            let m: f64 = p.mass.iter().sum();
+            let err = v / exact - 1.0;
+            // Point classification on a lattice of spacing s: only particles within half a
+            // diagonal (s sqrt(3)/2) of the bar's surface can be misclassified, so
+            // |dV| <= (2 pi r L + 2 pi r^2) s sqrt(3)/2.
+            let s = h / eta as f64;
+            let r = 0.5 * bar.diameter;
+            let bound = (2.0 * std::f64::consts::PI * r * (bar.length() + r)) * s * 3f64.sqrt() / 2.0 / exact;
+            println!("eta {eta:>2}: {} particles, volume error {err:+.3e} (bound {bound:.3e})", p.len());
+            assert!(err.abs() <= bound, "eta {eta}: volume error {err} above {bound}");
+            // sums of 1e5 terms in another order: round-off well under 1e-10
+            assert!((m - 7850.0 * v).abs() < 1e-10 * m);
+            assert!(p.bar.iter().all(|&b| b == 7));
+        }
+        assert!(seed(&g, &[bar], 1, &[7850.0]).is_err());
+    }
+}
