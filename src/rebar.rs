@@ -2,9 +2,9 @@
 //! seeding (seed Step 1, Eqs. 15-17) and the overlap volumes between a particle's influence
 //! domain and the Eulerian cells (seed Step 2, Eqs. 18-21).
 //!
-//! Status: geometry, seeding and overlaps only. The mappings between cells and particles
-//! (Eqs. 22-26), the particles' material update and the coupling into the cycle are not built
-//! yet; no scene or API call creates particles.
+//! Status: geometry, seeding, overlaps and the two mappings (cell quantities at the particles,
+//! seed Eq. 23; particle quantities into the cells, Eqs. 25-26). The particles' material update
+//! and the coupling into the cycle are not built yet; no scene or API call creates particles.
 //!
 //! Beyond the seed: the seed fills whole cells that a bar touches with particles; here a
 //! particle is kept only if its centre lies inside the bar, so the bar's volume is resolved to
@@ -194,6 +194,49 @@ pub fn overlaps(grid: &Grid, p: [f64; 3], dl: [f64; 3]) -> ([(usize, f64); 8], u
     (out, m)
 }
 
+/// Intensive cell quantity `q_cell` (padded cell array) at every particle: the overlap-volume
+/// average u_p = sum_f V_f / V_p q_f (seed Eq. 23). Parts of an influence domain outside the
+/// interior carry no weight (the average is over the part inside).
+pub fn gather(grid: &Grid, p: &Particles, q_cell: &[f64], out: &mut [f64]) {
+    for n in 0..p.len() {
+        let (ov, m) = overlaps(grid, particle_centre(p, n), particle_size(p, n));
+        let (mut sum, mut vol) = (0.0, 0.0);
+        for &(c, v) in &ov[..m] {
+            sum += v * q_cell[c];
+            vol += v;
+        }
+        out[n] = if vol > 0.0 { sum / vol } else { 0.0 };
+    }
+}
+
+/// Extensive particle quantity `q_p` (mass, momentum, volume) shared into the cells by
+/// overlap volume, Q_D = sum_n V_{n->D} / V_p Q_n (seed Eqs. 25-26), added to `out` (padded
+/// cell array). The total is conserved for particles whose influence domain is inside the
+/// interior; a part outside is dropped (and reported: the returned total that left).
+pub fn deposit(grid: &Grid, p: &Particles, q_p: &[f64], out: &mut [f64]) -> f64 {
+    let mut lost = 0.0;
+    for n in 0..p.len() {
+        let (ov, m) = overlaps(grid, particle_centre(p, n), particle_size(p, n));
+        let vp = p.volume(n);
+        let mut placed = 0.0;
+        for &(c, v) in &ov[..m] {
+            let share = v / vp * q_p[n];
+            out[c] += share;
+            placed += share;
+        }
+        lost += q_p[n] - placed;
+    }
+    lost
+}
+
+fn particle_centre(p: &Particles, n: usize) -> [f64; 3] {
+    [p.position[0][n], p.position[1][n], p.position[2][n]]
+}
+
+fn particle_size(p: &Particles, n: usize) -> [f64; 3] {
+    [p.size[0][n], p.size[1][n], p.size[2][n]]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -301,5 +344,53 @@ mod tests {
             assert!(p.bar.iter().all(|&b| b == 7));
         }
         assert!(seed(&g, &[bar], 1, &[7850.0]).is_err());
+    }
+
+    #[test]
+    fn deposit_conserves_and_gather_is_first_order() {
+        let h = 0.01;
+        let g = grid(20, h);
+        let bar = Bar { start: [0.03, 0.1, 0.1], end: [0.17, 0.13, 0.08], diameter: 0.012, material: 0, id: 0 };
+        let mut p = seed(&g, &[bar], 4, &[7850.0]).unwrap();
+        // move the particles off the seeding lattice so that their domains straddle cells
+        for n in 0..p.len() {
+            for d in 0..3 {
+                p.position[d][n] += (0.37 + 0.11 * d as f64) * p.size[d][n];
+            }
+        }
+        let mut cells = vec![0.0; g.cell_len()];
+        let lost = deposit(&g, &p, &p.mass, &mut cells);
+        let total: f64 = p.mass.iter().sum();
+        // mass is conserved to round-off (every domain is inside the interior)
+        assert!(lost.abs() < 1e-13 * total && (cells.iter().sum::<f64>() / total - 1.0).abs() < 1e-13);
+        // volume fraction of the rebar in the cells: deposited volume / cell volume in [0, 1]
+        let vols: Vec<f64> = (0..p.len()).map(|n| p.volume(n)).collect();
+        let mut vf = vec![0.0; g.cell_len()];
+        deposit(&g, &p, &vols, &mut vf);
+        let cell_v = h * h * h;
+        assert!(vf.iter().all(|v| v / cell_v <= 1.0 + 1e-12));
+        // gather of a field linear in x, y, z: the overlap-volume average of cell-centre values
+        // (the seed's Eq. 23) is first order: within the field's change over one cell of the
+        // value at the particle
+        let f = |x: [f64; 3]| 1.0 + 2.0 * x[0] - 3.0 * x[1] + 0.5 * x[2];
+        let mut q = vec![0.0; g.cell_len()];
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    q[g.c(i, j, k)] = f([g.centre(0, i), g.centre(1, j), g.centre(2, k)]);
+                }
+            }
+        }
+        let mut at = vec![0.0; p.len()];
+        gather(&g, &p, &q, &mut at);
+        let slope = (2.0f64.powi(2) + 3.0f64.powi(2) + 0.5f64.powi(2)).sqrt();
+        for n in 0..p.len() {
+            let x = [p.position[0][n], p.position[1][n], p.position[2][n]];
+            assert!((at[n] - f(x)).abs() <= slope * h, "particle {n}: {} vs {}", at[n], f(x));
+        }
+        // a uniform field is gathered exactly
+        let ones = vec![4.25; g.cell_len()];
+        gather(&g, &p, &ones, &mut at);
+        assert!(at.iter().all(|v| (v - 4.25).abs() < 1e-14));
     }
 }
