@@ -412,8 +412,12 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         let need3 =
             |v: Option<[f64; 3]>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
         let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("shape '{}' needs {key}", r.shape)));
-        let mut surface = None;
-        let shape = match r.shape.as_str() {
+        // an STL region is its surface's sampled fractions; the others are analytic shapes
+        enum Fill {
+            Shape(Shape),
+            Surface(crate::stl::Surface),
+        }
+        let fill = match r.shape.as_str() {
             "stl" => {
                 let file = r.file.as_ref().ok_or_else(|| at(&what, "shape 'stl' needs file".to_string()))?;
                 let full = path.parent().unwrap_or(Path::new(".")).join(file);
@@ -421,17 +425,18 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                 if notes.degenerate > 0 {
                     log::warn!("{}: {} zero-area triangles dropped", full.display(), notes.degenerate);
                 }
-                surface = Some(sf);
-                Shape::All // replaced by the surface's fractions below
+                Fill::Surface(sf)
             }
-            "all" => Shape::All,
-            "box" => Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? },
-            "sphere" => Shape::Sphere { centre: need3(r.centre, "centre")?, radius: need(r.radius, "radius")? },
-            "cylinder" => Shape::Cylinder {
+            "all" => Fill::Shape(Shape::All),
+            "box" => Fill::Shape(Shape::Box { lo: need3(r.lo, "lo")?, hi: need3(r.hi, "hi")? }),
+            "sphere" => {
+                Fill::Shape(Shape::Sphere { centre: need3(r.centre, "centre")?, radius: need(r.radius, "radius")? })
+            }
+            "cylinder" => Fill::Shape(Shape::Cylinder {
                 base: need3(r.base, "base")?,
                 axis: need3(r.axis, "axis")?,
                 radius: need(r.radius, "radius")?,
-            },
+            }),
             other => {
                 return Err(at(&what, format!("unknown shape '{other}' (all, box, sphere, cylinder, stl)")));
             }
@@ -445,9 +450,9 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         };
         let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
         let velocity = r.velocity.unwrap_or([0.0; 3]);
-        match &surface {
-            Some(sf) => sim.add_surface_region(material, sf, density, thermo, velocity),
-            None => sim.add_region(Region { material, shape, density, thermo, velocity }),
+        match fill {
+            Fill::Shape(shape) => sim.add_region(Region { material, shape, density, thermo, velocity }),
+            Fill::Surface(sf) => sim.add_surface_region(material, &sf, density, thermo, velocity),
         }
         .map_err(ctx(what))?;
     }

@@ -296,14 +296,21 @@ impl Simulation {
         Ok(())
     }
 
-    /// The grid of the axes set so far (for fills computed while describing).
+    /// The grid of the axes set so far (for initialisation and for fills computed while
+    /// describing); the error names the first missing axis.
     fn described_grid(&self, call: &str) -> Result<Grid> {
         let axes: Vec<&Axis> = self
             .axes
             .iter()
-            .map(|a| a.as_ref())
-            .collect::<Option<_>>()
-            .ok_or_else(|| CelError::state(format!("{call}: set all three grid axes first")))?;
+            .enumerate()
+            .map(|(d, a)| {
+                a.as_ref().ok_or_else(|| {
+                    CelError::state(format!(
+                        "{call}: axis {d} not set (set all three grid axes first: cel_grid_set_uniform)"
+                    ))
+                })
+            })
+            .collect::<Result<_>>()?;
         Ok(Grid::new([axes[0], axes[1], axes[2]]))
     }
 
@@ -342,8 +349,8 @@ impl Simulation {
                 );
             }
         }
-        let fractions = surface.fractions(&grid, self.fill_samples);
-        self.add_region(Region { material, shape: Shape::Fractions(fractions), density, thermo, velocity })
+        let shape = Shape::Fractions(surface.fractions(&grid, self.fill_samples));
+        self.add_region(Region { material, shape, density, thermo, velocity })
     }
 
     /// Fills where `inside(x)` holds (a host's signed distance or inside/outside test), by
@@ -358,8 +365,8 @@ impl Simulation {
     ) -> Result<()> {
         self.need(Phase::Describing, "cel_region_fill_function")?;
         let grid = self.described_grid("cel_region_fill_function")?;
-        let fractions = crate::regions::sampled_fractions(&grid, self.fill_samples, inside);
-        self.add_region(Region { material, shape: Shape::Fractions(fractions), density, thermo, velocity })
+        let shape = Shape::Fractions(crate::regions::sampled_fractions(&grid, self.fill_samples, inside));
+        self.add_region(Region { material, shape, density, thermo, velocity })
     }
 
     /// Adds a radial velocity field.
@@ -589,20 +596,10 @@ impl Simulation {
 
     /// Grid, thread pool and zeroed fields for the description (memory checked first).
     fn allocate(&self) -> Result<(Grid, rayon::ThreadPool, Fields)> {
-        let axes: Vec<&Axis> = self
-            .axes
-            .iter()
-            .enumerate()
-            .map(|(d, a)| {
-                a.as_ref().ok_or_else(|| {
-                    CelError::state(format!("cel_sim_initialize: axis {d} not set (cel_grid_set_uniform)"))
-                })
-            })
-            .collect::<Result<_>>()?;
+        let grid = self.described_grid("cel_sim_initialize")?;
         if self.materials.is_empty() {
             return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
         }
-        let grid = Grid::new([axes[0], axes[1], axes[2]]);
         let padded = grid.cell_len() as u128;
         let need = padded * bytes_per_cell(&self.materials) as u128;
         let limit =

@@ -187,26 +187,9 @@ fn two_handles_in_two_threads_match_runs_alone() {
 /// the handle stays in the describing state, usable.
 #[test]
 fn oversized_grids_fail_before_allocating() {
-    use cel3d::materials::Material;
-    use cel3d::mesh::Axis;
-    use cel3d::regions::Shape;
-    use cel3d::sim::{Region, Simulation, Thermo};
     let make = |cells: usize, limit: usize| {
-        let mut sim = Simulation::new();
+        let mut sim = gas_cube(cells, 1.0, 1.0);
         sim.memory_limit = limit;
-        sim.threads = 1;
-        for d in 0..3 {
-            sim.set_axis(d, Axis::uniform(0.0, 1.0, cells).unwrap()).unwrap();
-        }
-        let gas = sim.add_material(Material::ideal_gas("gas", 1.4).unwrap()).unwrap();
-        sim.add_region(Region {
-            material: gas,
-            shape: Shape::All,
-            density: 1.0,
-            thermo: Thermo::Sie(1.0),
-            velocity: [0.0; 3],
-        })
-        .unwrap();
         sim
     };
     // 20000^3 cells: about 8e12 cells, far beyond this (or any) machine

@@ -5,8 +5,6 @@
 
 mod common;
 
-use cel3d::materials::Material;
-use cel3d::mesh::Axis;
 use cel3d::regions::Shape;
 use cel3d::sim::{Region, Simulation, Thermo};
 use cel3d::stl::{self, Triangle};
@@ -111,23 +109,9 @@ fn tmp(name: &str) -> PathBuf {
     d.join(name)
 }
 
-/// A described simulation on [0, l]^3 with `n` cells per axis and one gas.
+/// A described simulation on [0, l]^3 with `n` cells per axis and one cold gas.
 fn described(n: usize, l: f64) -> Simulation {
-    let mut sim = Simulation::new();
-    sim.threads = 1;
-    for d in 0..3 {
-        sim.set_axis(d, Axis::uniform(0.0, l, n).unwrap()).unwrap();
-    }
-    sim.add_material(Material::ideal_gas("gas", 1.4).unwrap()).unwrap();
-    sim.add_region(Region {
-        material: 0,
-        shape: Shape::All,
-        density: 1.0,
-        thermo: Thermo::Sie(0.0),
-        velocity: [0.0; 3],
-    })
-    .unwrap();
-    sim
+    common::gas_cube(n, l, 0.0)
 }
 
 /// Volume the last region's fractions cover on a uniform grid of cell volume `dv`.

@@ -299,9 +299,15 @@ fn material_arg(s: &Simulation, id: i32) -> Result<usize> {
     Ok(id as usize)
 }
 
-fn fill(s: &mut Simulation, material: i32, shape: Shape, density: f64, sie: f64, velocity: *const f64) -> Result<i32> {
+/// The material id and the optional velocity (NULL = rest) every region fill takes.
+fn region_args(s: &Simulation, material: i32, velocity: *const f64) -> Result<(usize, [f64; 3])> {
     let m = material_arg(s, material)?;
-    let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+    let v = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+    Ok((m, v))
+}
+
+fn fill(s: &mut Simulation, material: i32, shape: Shape, density: f64, sie: f64, velocity: *const f64) -> Result<i32> {
+    let (m, velocity) = region_args(s, material, velocity)?;
     s.add_region(Region { material: m, shape, density, thermo: Thermo::Sie(sie), velocity })?;
     Ok(CEL_OK)
 }
@@ -415,8 +421,7 @@ pub unsafe extern "C" fn cel_region_fill_stl(
 ) -> i32 {
     guard("cel_region_fill_stl", sim, |s| {
         let p = arg_str("path", path)?;
-        let m = material_arg(s, material)?;
-        let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+        let (m, velocity) = region_args(s, material, velocity)?;
         let (surface, notes) = crate::stl::read(std::path::Path::new(p), scale)?;
         if notes.degenerate > 0 {
             log::warn!("{p}: {} zero-area triangles dropped", notes.degenerate);
@@ -446,8 +451,7 @@ pub unsafe extern "C" fn cel_region_fill_function(
 ) -> i32 {
     guard("cel_region_fill_function", sim, |s| {
         let f = inside.ok_or_else(|| CelError::new(Status::ErrNull, "argument 'inside' is NULL"))?;
-        let m = material_arg(s, material)?;
-        let velocity = if velocity.is_null() { [0.0; 3] } else { arg_array::<3>("velocity", velocity)? };
+        let (m, velocity) = region_args(s, material, velocity)?;
         // SAFETY: the host's function with the host's user pointer, on a 3-double point.
         let test = |x: [f64; 3]| unsafe { f(x.as_ptr(), user) } <= 0.0;
         s.add_function_region(m, test, density, Thermo::Sie(sie), velocity)?;

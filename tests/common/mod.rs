@@ -27,3 +27,27 @@ pub fn field(sim: &Simulation, name: &str) -> Vec<f64> {
 pub fn rel(a: f64, b: f64) -> f64 {
     (a - b) / b
 }
+
+/// A described (not initialised) cube [0, l]^3 m with `n` cells per axis, one ideal gas
+/// (gamma 1.4) of unit density and specific energy `sie` everywhere, one thread.
+pub fn gas_cube(n: usize, l: f64, sie: f64) -> Simulation {
+    use cel3d::materials::Material;
+    use cel3d::mesh::Axis;
+    use cel3d::regions::Shape;
+    use cel3d::sim::{Region, Thermo};
+    let mut sim = Simulation::new();
+    sim.threads = 1;
+    for d in 0..3 {
+        sim.set_axis(d, Axis::uniform(0.0, l, n).unwrap()).unwrap();
+    }
+    let gas = sim.add_material(Material::ideal_gas("gas", 1.4).unwrap()).unwrap();
+    sim.add_region(Region {
+        material: gas,
+        shape: Shape::All,
+        density: 1.0,
+        thermo: Thermo::Sie(sie),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
+    sim
+}
