@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -284,7 +284,8 @@ packed!(Controls {
     dt_max,
     viscosity,
     kinetic_energy_fix,
-    cfl_unchecked
+    cfl_unchecked,
+    hourglass
 });
 packed!(Geometry { diameter, length, nose, mass });
 packed!(State { centre, axis, velocity, omega });

@@ -15,7 +15,7 @@ use crate::kernels::halo::{self, Boundaries, CELL, NODE, face};
 use crate::kernels::summary::Totals;
 use crate::kernels::viscosity::ViscosityCoefficients;
 use crate::kernels::{
-    accelerate, advec_cell, advec_mom, calc_dt, couple, eos, flux_calc, pdv, strength, summary, viscosity,
+    accelerate, advec_cell, advec_mom, calc_dt, couple, eos, flux_calc, hourglass, pdv, strength, summary, viscosity,
 };
 use crate::materials::{Material, Model};
 use crate::mesh::Grid;
@@ -55,6 +55,9 @@ pub struct Controls {
     /// Accept a CFL number of 1 or more (control `cfl_unchecked`): only for building scenes
     /// that must go unstable (the health-check tests); off by default.
     pub cfl_unchecked: bool,
+    /// Hourglass viscosity coefficient kappa (control `hourglass`, `kernels::hourglass`);
+    /// acts only in scenes with a strength material; 0 switches it off.
+    pub hourglass: f64,
 }
 
 impl Default for Controls {
@@ -68,6 +71,7 @@ impl Default for Controls {
             viscosity: ViscosityCoefficients::default(),
             kinetic_energy_fix: true,
             cfl_unchecked: false,
+            hourglass: crate::kernels::hourglass::DEFAULT_KAPPA,
         }
     }
 }
@@ -160,6 +164,11 @@ impl Solver {
         for (d, a) in v.iter_mut().enumerate() {
             halo::fill(g, a, NODE, halo::odd(d), bc);
         }
+    }
+
+    /// The hourglass coefficient when the control acts: a scene with strength and kappa > 0.
+    fn hourglass_kappa(&self) -> Option<f64> {
+        (!self.fields.stress.is_empty() && self.controls.hourglass > 0.0).then_some(self.controls.hourglass)
     }
 
     /// Mixture density/pressure/sound speed of the interior, ghosts refreshed.
@@ -269,6 +278,7 @@ impl Solver {
     }
 
     fn lagrange(&mut self, dt: f64) {
+        let kappa = self.hourglass_kappa();
         let (g, bc) = (&self.grid, &self.bc);
         let f = &mut self.fields;
         timed!(self, 3, {
@@ -277,6 +287,13 @@ impl Solver {
             halo::fill(g, &mut f.pressure, CELL, halo::EVEN, bc);
         });
         timed!(self, 4, {
+            if kappa.is_some() {
+                // the hourglass control reads the void fraction of the ghost cells too
+                if let Some(v) = f.mats.iter_mut().find(|m| m.is_void()) {
+                    halo::fill(g, &mut v.vf, CELL, halo::EVEN, bc);
+                }
+            }
+            let occupied = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
             accelerate::update(
                 g,
                 dt,
@@ -287,6 +304,15 @@ impl Solver {
                 &f.velocity0,
                 &mut f.velocity1,
                 bc,
+                kappa
+                    .map(|kappa| hourglass::Cells {
+                        kappa,
+                        density: &f.density,
+                        sound_speed: &f.sound_speed,
+                        occupied,
+                        void: f.mats.iter().find(|m| m.is_void()).map_or(&[][..], |m| &m.vf[..]),
+                    })
+                    .as_ref(),
             );
             for (d, a) in f.velocity1.iter_mut().enumerate() {
                 halo::fill(g, a, NODE, halo::odd(d), bc);
@@ -317,6 +343,21 @@ impl Solver {
         // predictor's stored half-step pressures, untouched by what the strength kernel changes.
         if !f.stress.is_empty() {
             timed!(self, 9, strength::update(g, dt, &self.strengths, &mut f.mats, &f.velocity0, &f.velocity1));
+        }
+        if let Some(kappa) = kappa {
+            let occupied = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+            timed!(
+                self,
+                4,
+                hourglass::heat(
+                    g,
+                    dt,
+                    &hourglass::Cells { kappa, density: &f.density, sound_speed: &f.sound_speed, occupied, void: &[] },
+                    &f.velocity0,
+                    &f.velocity1,
+                    &mut f.mats
+                )
+            );
         }
         timed!(self, 3, {
             let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);

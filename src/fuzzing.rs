@@ -212,10 +212,11 @@ pub fn api_sequence<C: Choices>(rng: &mut C, dir: &std::path::Path) -> Result<()
         ["rebar-steel", "hjc-23mpa", "hjc-48mpa", "air", "nope"].iter().map(|s| CString::new(*s).unwrap()).collect();
     let kinds: Vec<CString> =
         ["symmetry", "outflow", "wall", "sticky"].iter().map(|s| CString::new(*s).unwrap()).collect();
-    let controls: Vec<CString> = ["cfl", "cfl_unchecked", "dt_max", "history_every", "fill_samples", "warp"]
-        .iter()
-        .map(|s| CString::new(*s).unwrap())
-        .collect();
+    let controls: Vec<CString> =
+        ["cfl", "cfl_unchecked", "hourglass", "dt_max", "history_every", "fill_samples", "warp"]
+            .iter()
+            .map(|s| CString::new(*s).unwrap())
+            .collect();
     let ck = CString::new(dir.join("fuzz.cel3d").to_str().unwrap()).unwrap();
     let out = CString::new(dir.join("out").to_str().unwrap()).unwrap();
     let mut buf = vec![0.0f64; 300];

@@ -444,6 +444,17 @@ impl Simulation {
             "dt_max" => c.dt_max = value,
             "viscosity_quadratic" => c.viscosity.quadratic = value,
             "viscosity_linear" => c.viscosity.linear = value,
+            "hourglass" => {
+                if !(0.0..=0.5).contains(&value) {
+                    return Err(CelError::arg(
+                        "value",
+                        format!(
+                            "hourglass must be in [0, 0.5] (default 0.1; above 0.5 the damping is unstable), got {value}"
+                        ),
+                    ));
+                }
+                c.hourglass = value;
+            }
             "kinetic_energy_fix" | "cfl_unchecked" => {
                 if value != 0.0 && value != 1.0 {
                     return Err(CelError::arg("value", format!("{name} must be 0 or 1, got {value}")));
@@ -476,7 +487,7 @@ impl Simulation {
                     "control",
                     name,
                     "cfl, cfl_unchecked, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, \
-                     viscosity_quadratic, viscosity_linear, kinetic_energy_fix, fill_samples, history_every",
+                     viscosity_quadratic, viscosity_linear, hourglass, kinetic_energy_fix, fill_samples, history_every",
                 ));
             }
         }

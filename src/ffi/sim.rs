@@ -143,7 +143,8 @@ pub unsafe extern "C" fn cel_sim_last_error(sim: *const cel_sim) -> *const c_cha
 /// Sets a numerical control before `cel_sim_initialize`. Names: "cfl" (0-1, default 0.5),
 /// "dt_growth" (>= 1, default 1.1), "dt_initial_fraction" (default 0.1), "dt_min_fraction"
 /// (collapse threshold, default 1e-6), "dt_max" (s), "viscosity_quadratic" (default 1.0),
-/// "viscosity_linear" (default 0.5), "kinetic_energy_fix" (1 or 0, default 1), "cfl_unchecked"
+/// "viscosity_linear" (default 0.5), "hourglass" (hourglass viscosity of solids, 0-0.5,
+/// default 0.1, 0 = off), "kinetic_energy_fix" (1 or 0, default 1), "cfl_unchecked"
 /// (1 accepts cfl >= 1, for scenes built to go unstable; default 0),
 /// "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 /// "history_every" (cycles between history rows, >= 1, default 1).

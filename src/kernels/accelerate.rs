@@ -20,6 +20,7 @@ pub fn update(
     vel0: &[Vec<f64>; 3],
     vel1: &mut [Vec<f64>; 3],
     bc: &Boundaries,
+    hourglass: Option<&super::hourglass::Cells>,
 ) {
     let [a, b, c] = vel1;
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
@@ -37,6 +38,7 @@ pub fn update(
                     continue;
                 }
                 let step_by_mass = 0.25 * dt / mass;
+                let hg = hourglass.map(|h| super::hourglass::node_force(grid, h, vel0, i, j, k));
                 for d in 0..3 {
                     // The 4 (a, b) cell pairs straddling the node along d.
                     let mut force = 0.0;
@@ -78,6 +80,10 @@ pub fn update(
                                 }
                             }
                         }
+                    }
+                    if let Some(h) = hg {
+                        // `force` holds 4x the force (step_by_mass has the 1/4 of the face shares)
+                        force += 4.0 * h[d];
                     }
                     let idx = [i, j, k][d];
                     let on_wall = |side: usize| {

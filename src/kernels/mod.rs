@@ -9,6 +9,7 @@ pub mod couple;
 pub mod eos;
 pub mod flux_calc;
 pub mod halo;
+pub mod hourglass;
 pub mod pdv;
 pub mod strength;
 pub mod summary;

@@ -1,0 +1,364 @@
+//! Hourglass control (viscous, Flanagan-Belytschko form) for scenes with strength.
+//!
+//! The node-velocity patterns xi eta, eta zeta, zeta xi and xi eta zeta of a cell (xi, eta,
+//! zeta = +-1 at its corners) give no velocity gradient at the cell centre, so neither the
+//! pressure (divergence) nor the deviatoric stress (strain rate) resists them. In a gas they
+//! are harmless; in a solid they grow from the grid-scale noise of contact and mixed cells,
+//! and the nonlinear constitutive update (compaction, the tension limit, damage) turns them
+//! into grid-scale stress that fails concrete far from any load (docs/VALIDATION.md, "Noise
+//! in the target"). Each cell resists its own hourglass velocity with
+//!
+//!   f_a = -Q sum_alpha Gamma_alpha,a (Gamma_alpha . u) = -8 Q (P u)_a,
+//!   Q = kappa rho c V^(2/3) / 4
+//!
+//! (the viscous form of Flanagan and Belytschko 1981, LS-DYNA's hourglass type 1/2 with
+//! coefficient kappa, default 0.1), where P is the projection on the hourglass space. On the
+//! grid's box cells the hourglass vectors are orthogonal to every linear field, so P u is u
+//! minus its trilinear fit's linear part: the control never acts on rigid motion or uniform
+//! strain, and the damping rate of a pure hourglass mode is about 16 kappa c / h (1.6 c / h at
+//! the default, within the explicit limit 2 / dt for any cfl < 1).
+//!
+//! The forces use the start-of-step velocity (in `accelerate`); their work over the step's
+//! time-centred velocity, 8 Q dt (P u0).(P u_mid) per cell, is heat added to the cell's
+//! materials by mass (`heat`), so total energy balances exactly.
+
+use crate::fields::MaterialFields;
+use crate::mesh::Grid;
+use crate::par::Out;
+
+/// Default hourglass coefficient kappa (LS-DYNA's default QH).
+pub const DEFAULT_KAPPA: f64 = 0.1;
+
+/// What the control needs of the cell state: coefficient, mixture density and sound speed, and
+/// the rigid projectile's occupancy (empty without one).
+#[derive(Clone, Copy)]
+pub struct Cells<'a> {
+    /// Coefficient kappa.
+    pub kappa: f64,
+    /// Cell mixture density, kg/m^3.
+    pub density: &'a [f64],
+    /// Cell sound speed (with the shear stiffness), m/s.
+    pub sound_speed: &'a [f64],
+    /// Projectile volume fraction per cell (empty: no projectile).
+    pub occupied: &'a [f64],
+    /// Void volume fraction per cell (empty: no void material).
+    pub void: &'a [f64],
+}
+
+/// Hourglass viscosity Q of cell (i, j, k), N s/m. Zero in cells that hold void or that the
+/// projectile cuts. There a free surface or the body's boundary crosses the cell, so the node
+/// velocities are not a smooth field: across the contact they jump from the body's to the
+/// target's by design, and damping that jump would be viscous drag on the body. Dust at a
+/// free surface carries no pressure against void (`materials::eos_in_cell`), so it should
+/// carry no hourglass force either. It would otherwise push on walls it does not touch.
+#[inline(always)]
+pub fn coefficient(grid: &Grid, cells: &Cells, i: usize, j: usize, k: usize) -> f64 {
+    let c = grid.c(i, j, k);
+    if (!cells.occupied.is_empty() && cells.occupied[c] > 0.0) || (!cells.void.is_empty() && cells.void[c] > 0.0) {
+        return 0.0;
+    }
+    let (kappa, density, sound_speed) = (cells.kappa, cells.density, cells.sound_speed);
+    let r = density[c] * sound_speed[c];
+    if r == 0.0 {
+        return 0.0;
+    }
+    let l = grid.volume(i, j, k).cbrt();
+    0.25 * kappa * r * l * l
+}
+
+/// Hourglass part P u of component `d` of the velocity at the 8 corners of cell (i, j, k),
+/// corner a = di + 2 dj + 4 dk.
+#[inline(always)]
+pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+    let s = grid.nstride();
+    let n0 = grid.n(i, j, k);
+    let mut u = [0.0; 8];
+    for (a, v) in u.iter_mut().enumerate() {
+        *v = vel[n0 + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2]];
+    }
+    // linear part: mean plus the three first moments (xi, eta, zeta = +-1)
+    let sign = |a: usize, bit: usize| if (a >> bit) & 1 == 1 { 1.0 } else { -1.0 };
+    let mut m = [0.0; 4];
+    for (a, &v) in u.iter().enumerate() {
+        m[0] += v;
+        m[1] += sign(a, 0) * v;
+        m[2] += sign(a, 1) * v;
+        m[3] += sign(a, 2) * v;
+    }
+    let mut r = [0.0; 8];
+    for (a, x) in r.iter_mut().enumerate() {
+        *x = u[a] - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3]);
+    }
+    r
+}
+
+/// Hourglass part of the velocity at corner `a` (= di + 2 dj + 4 dk) of cell (i, j, k).
+#[inline(always)]
+fn corner_residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize, a: usize) -> f64 {
+    let s = grid.nstride();
+    let n0 = grid.n(i, j, k);
+    let sign = |x: usize, bit: usize| if (x >> bit) & 1 == 1 { 1.0 } else { -1.0 };
+    let mut m = [0.0; 4];
+    for b in 0..8 {
+        let v = vel[n0 + (b & 1) * s[0] + ((b >> 1) & 1) * s[1] + (b >> 2) * s[2]];
+        m[0] += v;
+        m[1] += sign(b, 0) * v;
+        m[2] += sign(b, 1) * v;
+        m[3] += sign(b, 2) * v;
+    }
+    let u = vel[n0 + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2]];
+    u - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3])
+}
+
+/// Hourglass force on node (i, j, k) from its 8 cells, N (three components). All 8 cells,
+/// ghosts included: a boundary node's mass includes its ghost cells (the mirror or copy of the
+/// interior), so their hourglass force is part of its balance.
+#[inline]
+pub fn node_force(grid: &Grid, cells: &Cells, vel: &[Vec<f64>; 3], i: usize, j: usize, k: usize) -> [f64; 3] {
+    let mut f = [0.0; 3];
+    for dk in 0..2 {
+        for dj in 0..2 {
+            for di in 0..2 {
+                let (ci, cj, ck) = (i + di - 1, j + dj - 1, k + dk - 1);
+                let q = coefficient(grid, cells, ci, cj, ck);
+                if q == 0.0 {
+                    continue;
+                }
+                // the node is corner (1 - di, 1 - dj, 1 - dk) of that cell
+                let a = (1 - di) + 2 * (1 - dj) + 4 * (1 - dk);
+                for (d, fd) in f.iter_mut().enumerate() {
+                    *fd -= 8.0 * q * corner_residual(grid, &vel[d], ci, cj, ck, a);
+                }
+            }
+        }
+    }
+    f
+}
+
+/// Adds the step's hourglass work (forces from `v0`, over the time-centred velocity) to the
+/// internal energy of every cell's materials, shared by mass. Returns the heat added, J.
+/// `cells.void` is ignored: the void fractions are read from `mats` (unchanged since the
+/// forces were computed).
+pub fn heat(
+    grid: &Grid,
+    dt: f64,
+    cells: &Cells,
+    v0: &[Vec<f64>; 3],
+    v1: &[Vec<f64>; 3],
+    mats: &mut [MaterialFields],
+) -> f64 {
+    // (volume fraction, energy) of every material with mass, and the void's fractions
+    let mut parts: Vec<(&[f64], Out)> = Vec::new();
+    let mut void: &[f64] = &[];
+    for m in mats.iter_mut() {
+        let is_void = m.is_void();
+        let MaterialFields { vf, sie, .. } = m;
+        if is_void {
+            void = &vf[..];
+        } else {
+            parts.push((&vf[..], Out::new(sie)));
+        }
+    }
+    let cells = &Cells { void, ..*cells };
+    let sums = crate::par::plane_sums::<1, _>(grid.irange(2), |k| {
+        let mut total = 0.0;
+        super::interior_plane(grid, k, |i, j, k| {
+            let q = coefficient(grid, cells, i, j, k);
+            if q == 0.0 {
+                return;
+            }
+            let mut w = 0.0;
+            for d in 0..3 {
+                let r0 = residual(grid, &v0[d], i, j, k);
+                let r1 = residual(grid, &v1[d], i, j, k);
+                for a in 0..8 {
+                    w += r0[a] * 0.5 * (r0[a] + r1[a]);
+                }
+            }
+            let w = 8.0 * q * dt * w;
+            let c = grid.c(i, j, k);
+            let mass = cells.density[c] * grid.volume(i, j, k);
+            if mass <= 0.0 || w == 0.0 {
+                return;
+            }
+            for (vf, o) in &parts {
+                if vf.is_empty() || vf[c] > 0.0 {
+                    o.set(c, o.get(c) + w / mass);
+                }
+            }
+            total += w;
+        });
+        [total]
+    });
+    sums[0]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Axis, GHOST, GradedSegment};
+
+    fn graded_grid() -> Grid {
+        let x = Axis::uniform(0.0, 1.0, 6).unwrap();
+        let y = Axis::graded(&[GradedSegment { start: 0.0, end: 1.0, size_start: 0.1, size_end: 0.3 }]).unwrap();
+        let z = Axis::uniform(-0.5, 0.7, 5).unwrap();
+        Grid::new([&x, &y, &z])
+    }
+
+    fn node_field(g: &Grid, f: impl Fn(usize, usize, usize, [f64; 3]) -> f64) -> Vec<f64> {
+        let mut v = vec![0.0; g.node_len()];
+        let d = g.ndim();
+        for k in 0..d[2] {
+            for j in 0..d[1] {
+                for i in 0..d[0] {
+                    let x = [g.nodes[0][i], g.nodes[1][j], g.nodes[2][k]];
+                    v[g.n(i, j, k)] = f(i, j, k, x);
+                }
+            }
+        }
+        v
+    }
+
+    /// Rigid motion and uniform strain (any linear field) carry no hourglass part, on a graded
+    /// grid too: the control never resists them (exact up to round-off).
+    #[test]
+    fn linear_fields_have_no_hourglass_part() {
+        let g = graded_grid();
+        let u = node_field(&g, |_, _, _, x| 0.3 + 2.0 * x[0] - 1.5 * x[1] + 0.7 * x[2]);
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    for r in residual(&g, &u, i, j, k) {
+                        assert!(r.abs() < 1e-13, "residual {r} at ({i}, {j}, {k})");
+                    }
+                }
+            }
+        }
+    }
+
+    /// A pure hourglass pattern (-1)^(i+j+k) is its own hourglass part, and each interior node
+    /// feels -64 Q u from its 8 cells (8 cells x 8 Q): the damping rate 16 kappa c / h.
+    #[test]
+    fn checkerboard_is_resisted_at_the_stated_rate() {
+        let ax = Axis::uniform(0.0, 1.0, 6).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let sign = |i: usize, j: usize, k: usize| if (i + j + k) % 2 == 0 { 1.0 } else { -1.0 };
+        let u = node_field(&g, |i, j, k, _| sign(i, j, k));
+        let zero = vec![0.0; g.node_len()];
+        let (rho, c) = (2000.0, 3000.0);
+        let density = vec![rho; g.cell_len()];
+        let sound = vec![c; g.cell_len()];
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[], void: &[] };
+        let q = coefficient(&g, &cells, GHOST, GHOST, GHOST);
+        let h = 1.0 / 6.0;
+        assert!((q - 0.25 * DEFAULT_KAPPA * rho * c * h * h).abs() < 1e-9 * q);
+        for (i, j, k) in [(GHOST + 2, GHOST + 3, GHOST + 1), (GHOST + 3, GHOST + 3, GHOST + 3)] {
+            let f = node_force(&g, &cells, &[u.clone(), zero.clone(), zero.clone()], i, j, k);
+            let want = -64.0 * q * sign(i, j, k);
+            assert!((f[0] - want).abs() < 1e-9 * want.abs(), "force {} against {want}", f[0]);
+            assert_eq!((f[1], f[2]), (0.0, 0.0));
+            // rate = 64 Q / (rho h^3) = 16 kappa c / h
+            let rate = 64.0 * q / (rho * h * h * h);
+            assert!((rate - 16.0 * DEFAULT_KAPPA * c / h).abs() < 1e-9 * rate);
+        }
+    }
+
+    /// The heat equals the work of the forces over the time-centred velocity, summed over the
+    /// nodes (the energy balance the solver relies on), for an arbitrary field.
+    #[test]
+    fn heat_is_the_work_of_the_forces() {
+        let g = graded_grid();
+        let u0 = node_field(&g, |i, j, k, x| ((i * 7 + j * 3 + k * 5) % 11) as f64 * 0.1 + x[0]);
+        let u1 = node_field(&g, |i, j, k, _| ((i * 5 + j * 11 + k * 2) % 7) as f64 * 0.2);
+        let v0 = [u0.clone(), u1.clone(), u0.clone()];
+        let v1 = [u1.clone(), u0.clone(), u0.clone()];
+        let density = vec![2000.0; g.cell_len()];
+        let sound = vec![3000.0; g.cell_len()];
+        let dt = 1e-6;
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[], void: &[] };
+        // the forces' work, cell by cell over each cell's 8 corners, with the raw velocities
+        // (the heat uses the projected ones: equal because P is an orthogonal projection)
+        let mut work = 0.0;
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    let q = coefficient(&g, &cells, i, j, k);
+                    for d in 0..3 {
+                        let r0 = residual(&g, &v0[d], i, j, k);
+                        let s = g.nstride();
+                        for (a, r) in r0.iter().enumerate() {
+                            let n = g.n(i, j, k) + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2];
+                            work += -8.0 * q * r * 0.5 * (v0[d][n] + v1[d][n]) * dt;
+                        }
+                    }
+                }
+            }
+        }
+        let mut mats = vec![crate::fields::MaterialFields::default()];
+        mats[0].sie = vec![0.0; g.cell_len()];
+        mats[0].density = vec![2000.0; g.cell_len()];
+        let heat = heat(&g, dt, &cells, &v0, &v1, &mut mats);
+        assert!(heat > 0.0);
+        assert!((heat + work).abs() < 1e-12 * heat, "heat {heat} against work {work}");
+    }
+}
+
+#[cfg(test)]
+mod momentum_probe {
+    use super::*;
+    use crate::kernels::halo::{self, BoundaryKind, CELL, EVEN, NODE};
+    use crate::mesh::{Axis, GHOST};
+
+    /// Momentum change the summary counts (interior-cell share of each node's mass) from the
+    /// hourglass forces of a symmetric (mirrored) field: zero for the tangential components.
+    #[test]
+    fn forces_conserve_tangential_momentum_with_symmetry_planes() {
+        let ax = Axis::uniform(0.0, 1.0, 5).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let bc = [[BoundaryKind::Symmetry; 2]; 3];
+        let mut rho = vec![0.0; g.cell_len()];
+        for (c, r) in rho.iter_mut().enumerate() {
+            *r = if c % 3 == 0 { 0.0 } else { 1000.0 + (c * 37 % 101) as f64 };
+        }
+        halo::fill(&g, &mut rho, CELL, EVEN, &bc);
+        let mut sound = vec![3000.0; g.cell_len()];
+        halo::fill(&g, &mut sound, CELL, EVEN, &bc);
+        let mut vel: [Vec<f64>; 3] =
+            std::array::from_fn(|d| (0..g.node_len()).map(|n| ((n * (7 + d) % 13) as f64) - 6.0).collect());
+        for (d, v) in vel.iter_mut().enumerate() {
+            halo::fill(&g, v, NODE, halo::odd(d), &bc);
+        }
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &rho, sound_speed: &sound, occupied: &[], void: &[] };
+        let inside = |d: usize, i: usize| i >= GHOST && i < GHOST + g.cells[d];
+        let mut dp = [0.0; 3];
+        let mut scale = 0.0;
+        for k in g.nrange(2) {
+            for j in g.nrange(1) {
+                for i in g.nrange(0) {
+                    let f = node_force(&g, &cells, &vel, i, j, k);
+                    let (mut m_in, mut m_all) = (0.0, 0.0);
+                    for q in 0..8 {
+                        let (ci, cj, ck) = (i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2));
+                        let m = rho[g.c(ci, cj, ck)] * g.volume(ci, cj, ck);
+                        m_all += m;
+                        if inside(0, ci) && inside(1, cj) && inside(2, ck) {
+                            m_in += m;
+                        }
+                    }
+                    if m_all > 0.0 {
+                        for d in 0..3 {
+                            let on_plane = [i, j, k][d] == GHOST || [i, j, k][d] == GHOST + g.cells[d];
+                            if !on_plane {
+                                dp[d] += m_in / m_all * f[d];
+                            }
+                            scale += f[d].abs();
+                        }
+                    }
+                }
+            }
+        }
+        for d in 0..3 {
+            assert!(dp[d].abs() < 1e-12 * scale, "component {d}: {} of {scale}", dp[d]);
+        }
+    }
+}
