@@ -294,6 +294,12 @@ impl Solver {
                 }
             }
             let occupied = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+            let cells = kappa.map(|kappa| hourglass::Cells {
+                kappa,
+                density: &f.density,
+                sound_speed: &f.sound_speed,
+                occupied,
+            });
             accelerate::update(
                 g,
                 dt,
@@ -304,15 +310,7 @@ impl Solver {
                 &f.velocity0,
                 &mut f.velocity1,
                 bc,
-                kappa
-                    .map(|kappa| hourglass::Cells {
-                        kappa,
-                        density: &f.density,
-                        sound_speed: &f.sound_speed,
-                        occupied,
-                        void: f.mats.iter().find(|m| m.is_void()).map_or(&[][..], |m| &m.vf[..]),
-                    })
-                    .as_ref(),
+                cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
             );
             for (d, a) in f.velocity1.iter_mut().enumerate() {
                 halo::fill(g, a, NODE, halo::odd(d), bc);
@@ -352,7 +350,7 @@ impl Solver {
                 hourglass::heat(
                     g,
                     dt,
-                    &hourglass::Cells { kappa, density: &f.density, sound_speed: &f.sound_speed, occupied, void: &[] },
+                    &hourglass::Cells { kappa, density: &f.density, sound_speed: &f.sound_speed, occupied },
                     &f.velocity0,
                     &f.velocity1,
                     &mut f.mats

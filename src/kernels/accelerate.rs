@@ -20,7 +20,7 @@ pub fn update(
     vel0: &[Vec<f64>; 3],
     vel1: &mut [Vec<f64>; 3],
     bc: &Boundaries,
-    hourglass: Option<&super::hourglass::Cells>,
+    hourglass: Option<(&super::hourglass::Cells, &[f64])>,
 ) {
     let [a, b, c] = vel1;
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
@@ -38,7 +38,7 @@ pub fn update(
                     continue;
                 }
                 let step_by_mass = 0.25 * dt / mass;
-                let hg = hourglass.map(|h| super::hourglass::node_force(grid, h, vel0, i, j, k));
+                let hg = hourglass.map(|(h, void)| super::hourglass::node_force(grid, h, void, vel0, i, j, k));
                 for d in 0..3 {
                     // The 4 (a, b) cell pairs straddling the node along d.
                     let mut force = 0.0;

@@ -29,8 +29,9 @@ use crate::par::Out;
 /// Default hourglass coefficient kappa (LS-DYNA's default QH).
 pub const DEFAULT_KAPPA: f64 = 0.1;
 
-/// What the control needs of the cell state: coefficient, mixture density and sound speed, and
-/// the rigid projectile's occupancy (empty without one).
+/// What the control needs of the solver's cell state: coefficient, mixture density and sound
+/// speed, and the rigid projectile's occupancy (empty without one). The void fractions come
+/// separately (from the materials, which `heat` also writes).
 #[derive(Clone, Copy)]
 pub struct Cells<'a> {
     /// Coefficient kappa.
@@ -41,8 +42,11 @@ pub struct Cells<'a> {
     pub sound_speed: &'a [f64],
     /// Projectile volume fraction per cell (empty: no projectile).
     pub occupied: &'a [f64],
-    /// Void volume fraction per cell (empty: no void material).
-    pub void: &'a [f64],
+}
+
+/// The void material's volume fractions (empty when the scene has no void).
+pub fn void_fraction(mats: &[MaterialFields]) -> &[f64] {
+    mats.iter().find(|m| m.is_void()).map_or(&[][..], |m| &m.vf[..])
 }
 
 /// Hourglass viscosity Q of cell (i, j, k), N s/m. Zero in cells that hold void or that the
@@ -52,9 +56,9 @@ pub struct Cells<'a> {
 /// free surface carries no pressure against void (`materials::eos_in_cell`), so it should
 /// carry no hourglass force either. It would otherwise push on walls it does not touch.
 #[inline(always)]
-pub fn coefficient(grid: &Grid, cells: &Cells, i: usize, j: usize, k: usize) -> f64 {
+pub fn coefficient(grid: &Grid, cells: &Cells, void: &[f64], i: usize, j: usize, k: usize) -> f64 {
     let c = grid.c(i, j, k);
-    if (!cells.occupied.is_empty() && cells.occupied[c] > 0.0) || (!cells.void.is_empty() && cells.void[c] > 0.0) {
+    if (!cells.occupied.is_empty() && cells.occupied[c] > 0.0) || (!void.is_empty() && void[c] > 0.0) {
         return 0.0;
     }
     let (kappa, density, sound_speed) = (cells.kappa, cells.density, cells.sound_speed);
@@ -66,68 +70,71 @@ pub fn coefficient(grid: &Grid, cells: &Cells, i: usize, j: usize, k: usize) -> 
     0.25 * kappa * r * l * l
 }
 
-/// Hourglass part P u of component `d` of the velocity at the 8 corners of cell (i, j, k),
-/// corner a = di + 2 dj + 4 dk.
+/// Sign of corner `a` (= di + 2 dj + 4 dk) along axis `bit`: xi, eta or zeta = +-1.
 #[inline(always)]
-pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+fn sign(a: usize, bit: usize) -> f64 {
+    if (a >> bit) & 1 == 1 { 1.0 } else { -1.0 }
+}
+
+/// Velocity component at the 8 corners of cell (i, j, k) and the moments of its linear fit
+/// (sum, and the sums weighted by xi, eta, zeta).
+#[inline(always)]
+fn corners(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> ([f64; 8], [f64; 4]) {
     let s = grid.nstride();
     let n0 = grid.n(i, j, k);
     let mut u = [0.0; 8];
+    let mut m = [0.0; 4];
     for (a, v) in u.iter_mut().enumerate() {
         *v = vel[n0 + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2]];
+        m[0] += *v;
+        m[1] += sign(a, 0) * *v;
+        m[2] += sign(a, 1) * *v;
+        m[3] += sign(a, 2) * *v;
     }
-    // linear part: mean plus the three first moments (xi, eta, zeta = +-1)
-    let sign = |a: usize, bit: usize| if (a >> bit) & 1 == 1 { 1.0 } else { -1.0 };
-    let mut m = [0.0; 4];
-    for (a, &v) in u.iter().enumerate() {
-        m[0] += v;
-        m[1] += sign(a, 0) * v;
-        m[2] += sign(a, 1) * v;
-        m[3] += sign(a, 2) * v;
-    }
-    let mut r = [0.0; 8];
-    for (a, x) in r.iter_mut().enumerate() {
-        *x = u[a] - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3]);
-    }
-    r
+    (u, m)
 }
 
-/// Hourglass part of the velocity at corner `a` (= di + 2 dj + 4 dk) of cell (i, j, k).
+/// Hourglass part of corner `a`: its value minus the linear fit there.
 #[inline(always)]
-fn corner_residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize, a: usize) -> f64 {
-    let s = grid.nstride();
-    let n0 = grid.n(i, j, k);
-    let sign = |x: usize, bit: usize| if (x >> bit) & 1 == 1 { 1.0 } else { -1.0 };
-    let mut m = [0.0; 4];
-    for b in 0..8 {
-        let v = vel[n0 + (b & 1) * s[0] + ((b >> 1) & 1) * s[1] + (b >> 2) * s[2]];
-        m[0] += v;
-        m[1] += sign(b, 0) * v;
-        m[2] += sign(b, 1) * v;
-        m[3] += sign(b, 2) * v;
-    }
-    let u = vel[n0 + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2]];
-    u - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3])
+fn hourglass_part(u: &[f64; 8], m: &[f64; 4], a: usize) -> f64 {
+    u[a] - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3])
+}
+
+/// Hourglass part P u of a velocity component at the 8 corners of cell (i, j, k), corner
+/// a = di + 2 dj + 4 dk.
+#[inline(always)]
+pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+    let (u, m) = corners(grid, vel, i, j, k);
+    std::array::from_fn(|a| hourglass_part(&u, &m, a))
 }
 
 /// Hourglass force on node (i, j, k) from its 8 cells, N (three components). All 8 cells,
 /// ghosts included: a boundary node's mass includes its ghost cells (the mirror or copy of the
 /// interior), so their hourglass force is part of its balance.
 #[inline]
-pub fn node_force(grid: &Grid, cells: &Cells, vel: &[Vec<f64>; 3], i: usize, j: usize, k: usize) -> [f64; 3] {
+pub fn node_force(
+    grid: &Grid,
+    cells: &Cells,
+    void: &[f64],
+    vel: &[Vec<f64>; 3],
+    i: usize,
+    j: usize,
+    k: usize,
+) -> [f64; 3] {
     let mut f = [0.0; 3];
     for dk in 0..2 {
         for dj in 0..2 {
             for di in 0..2 {
                 let (ci, cj, ck) = (i + di - 1, j + dj - 1, k + dk - 1);
-                let q = coefficient(grid, cells, ci, cj, ck);
+                let q = coefficient(grid, cells, void, ci, cj, ck);
                 if q == 0.0 {
                     continue;
                 }
                 // the node is corner (1 - di, 1 - dj, 1 - dk) of that cell
                 let a = (1 - di) + 2 * (1 - dj) + 4 * (1 - dk);
                 for (d, fd) in f.iter_mut().enumerate() {
-                    *fd -= 8.0 * q * corner_residual(grid, &vel[d], ci, cj, ck, a);
+                    let (u, m) = corners(grid, &vel[d], ci, cj, ck);
+                    *fd -= 8.0 * q * hourglass_part(&u, &m, a);
                 }
             }
         }
@@ -136,17 +143,9 @@ pub fn node_force(grid: &Grid, cells: &Cells, vel: &[Vec<f64>; 3], i: usize, j: 
 }
 
 /// Adds the step's hourglass work (forces from `v0`, over the time-centred velocity) to the
-/// internal energy of every cell's materials, shared by mass. Returns the heat added, J.
-/// `cells.void` is ignored: the void fractions are read from `mats` (unchanged since the
-/// forces were computed).
-pub fn heat(
-    grid: &Grid,
-    dt: f64,
-    cells: &Cells,
-    v0: &[Vec<f64>; 3],
-    v1: &[Vec<f64>; 3],
-    mats: &mut [MaterialFields],
-) -> f64 {
+/// internal energy of every cell's materials, shared by mass. The void fractions are read from
+/// `mats` (unchanged since the forces were computed).
+pub fn heat(grid: &Grid, dt: f64, cells: &Cells, v0: &[Vec<f64>; 3], v1: &[Vec<f64>; 3], mats: &mut [MaterialFields]) {
     // (volume fraction, energy) of every material with mass, and the void's fractions
     let mut parts: Vec<(&[f64], Out)> = Vec::new();
     let mut void: &[f64] = &[];
@@ -159,11 +158,9 @@ pub fn heat(
             parts.push((&vf[..], Out::new(sie)));
         }
     }
-    let cells = &Cells { void, ..*cells };
-    let sums = crate::par::plane_sums::<1, _>(grid.irange(2), |k| {
-        let mut total = 0.0;
+    crate::par::for_planes(grid.irange(2), |k| {
         super::interior_plane(grid, k, |i, j, k| {
-            let q = coefficient(grid, cells, i, j, k);
+            let q = coefficient(grid, cells, void, i, j, k);
             if q == 0.0 {
                 return;
             }
@@ -186,16 +183,14 @@ pub fn heat(
                     o.set(c, o.get(c) + w / mass);
                 }
             }
-            total += w;
         });
-        [total]
     });
-    sums[0]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::kernels::halo::{self, BoundaryKind, CELL, EVEN, NODE};
     use crate::mesh::{Axis, GHOST, GradedSegment};
 
     fn graded_grid() -> Grid {
@@ -248,12 +243,12 @@ mod tests {
         let (rho, c) = (2000.0, 3000.0);
         let density = vec![rho; g.cell_len()];
         let sound = vec![c; g.cell_len()];
-        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[], void: &[] };
-        let q = coefficient(&g, &cells, GHOST, GHOST, GHOST);
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[] };
+        let q = coefficient(&g, &cells, &[], GHOST, GHOST, GHOST);
         let h = 1.0 / 6.0;
         assert!((q - 0.25 * DEFAULT_KAPPA * rho * c * h * h).abs() < 1e-9 * q);
         for (i, j, k) in [(GHOST + 2, GHOST + 3, GHOST + 1), (GHOST + 3, GHOST + 3, GHOST + 3)] {
-            let f = node_force(&g, &cells, &[u.clone(), zero.clone(), zero.clone()], i, j, k);
+            let f = node_force(&g, &cells, &[], &[u.clone(), zero.clone(), zero.clone()], i, j, k);
             let want = -64.0 * q * sign(i, j, k);
             assert!((f[0] - want).abs() < 1e-9 * want.abs(), "force {} against {want}", f[0]);
             assert_eq!((f[1], f[2]), (0.0, 0.0));
@@ -275,14 +270,14 @@ mod tests {
         let density = vec![2000.0; g.cell_len()];
         let sound = vec![3000.0; g.cell_len()];
         let dt = 1e-6;
-        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[], void: &[] };
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &density, sound_speed: &sound, occupied: &[] };
         // the forces' work, cell by cell over each cell's 8 corners, with the raw velocities
         // (the heat uses the projected ones: equal because P is an orthogonal projection)
         let mut work = 0.0;
         for k in g.irange(2) {
             for j in g.irange(1) {
                 for i in g.irange(0) {
-                    let q = coefficient(&g, &cells, i, j, k);
+                    let q = coefficient(&g, &cells, &[], i, j, k);
                     for d in 0..3 {
                         let r0 = residual(&g, &v0[d], i, j, k);
                         let s = g.nstride();
@@ -297,17 +292,19 @@ mod tests {
         let mut mats = vec![crate::fields::MaterialFields::default()];
         mats[0].sie = vec![0.0; g.cell_len()];
         mats[0].density = vec![2000.0; g.cell_len()];
-        let heat = heat(&g, dt, &cells, &v0, &v1, &mut mats);
+        heat(&g, dt, &cells, &v0, &v1, &mut mats);
+        let mut heat = 0.0;
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    let c = g.c(i, j, k);
+                    heat += mats[0].sie[c] * density[c] * g.volume(i, j, k);
+                }
+            }
+        }
         assert!(heat > 0.0);
         assert!((heat + work).abs() < 1e-12 * heat, "heat {heat} against work {work}");
     }
-}
-
-#[cfg(test)]
-mod momentum_probe {
-    use super::*;
-    use crate::kernels::halo::{self, BoundaryKind, CELL, EVEN, NODE};
-    use crate::mesh::{Axis, GHOST};
 
     /// Momentum change the summary counts (interior-cell share of each node's mass) from the
     /// hourglass forces of a symmetric (mirrored) field: zero for the tangential components.
@@ -328,14 +325,14 @@ mod momentum_probe {
         for (d, v) in vel.iter_mut().enumerate() {
             halo::fill(&g, v, NODE, halo::odd(d), &bc);
         }
-        let cells = Cells { kappa: DEFAULT_KAPPA, density: &rho, sound_speed: &sound, occupied: &[], void: &[] };
+        let cells = Cells { kappa: DEFAULT_KAPPA, density: &rho, sound_speed: &sound, occupied: &[] };
         let inside = |d: usize, i: usize| i >= GHOST && i < GHOST + g.cells[d];
         let mut dp = [0.0; 3];
         let mut scale = 0.0;
         for k in g.nrange(2) {
             for j in g.nrange(1) {
                 for i in g.nrange(0) {
-                    let f = node_force(&g, &cells, &vel, i, j, k);
+                    let f = node_force(&g, &cells, &[], &vel, i, j, k);
                     let (mut m_in, mut m_all) = (0.0, 0.0);
                     for q in 0..8 {
                         let (ci, cj, ck) = (i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2));
