@@ -129,6 +129,10 @@ pub struct Grid {
     pub nodes: [Vec<f64>; 3],
     /// Padded cell widths per axis.
     pub width: [Vec<f64>; 3],
+    /// Padded cell widths to the power 2/3 per axis: their product is V^(2/3), the face-area
+    /// scale of the hourglass viscosity (`kernels::hourglass`), kept so the kernel needs no
+    /// cube root per cell and node.
+    pub width_pow_2_3: [Vec<f64>; 3],
 }
 
 impl Grid {
@@ -167,7 +171,8 @@ impl Grid {
             nodes[d] = x;
             width[d] = w;
         }
-        Grid { cells, nodes, width }
+        let width_pow_2_3 = std::array::from_fn(|d| width[d].iter().map(|w: &f64| w.powf(2.0 / 3.0)).collect());
+        Grid { cells, nodes, width, width_pow_2_3 }
     }
 
     /// Padded cell counts per axis.

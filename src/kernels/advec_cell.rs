@@ -48,6 +48,11 @@ fn distribute(take: f64, grp: &[usize], weight: &[f64], cap: &[f64], share: &mut
 /// Volume fraction below which a material's residue in a cell is flushed (see `update`).
 pub const VF_FLUSH: f64 = 1e-20;
 
+/// Relative size below which a material's mass left in a cell after a sweep is round-off of the
+/// sweep's mass balance and is flushed (see `update`; the mass dropped per cell is below this
+/// fraction of the mass that went through it).
+pub const MASS_ROUNDOFF: f64 = 1e-12;
+
 /// Volume fractions below this are treated as absent for reconstruction (not for transport).
 const VF_PRESENT: f64 = 1e-8;
 
@@ -251,9 +256,21 @@ pub fn update(
                 for m in 0..nmat {
                     let residue = vol[m] != 0.0 || mass[m] != 0.0;
                     // a dust-sized volume whose mass is gone (or below zero by round-off) is
-                    // flushed as well: a massive material with volume but no mass has no density
-                    let massless = mass[m] <= 0.0 && vol[m] < crate::materials::VF_DUST * post[c];
-                    if !is_void[m] && vol[m] >= 0.0 && (vol[m] < VF_FLUSH * post[c] || massless) && residue {
+                    // flushed as well: a massive material with volume but no mass has no density.
+                    // So is a mass below MASS_ROUNDOFF of the mass that took part in the sweep
+                    // (held plus moved): it is the cancellation error of that sum, and the
+                    // density, energy and history computed from it are noise (measured: a
+                    // residue at vf 4e-20 with density 8e-14 kg/m^3, energy 9e18 J/kg and
+                    // damage -9e15, whose HJC pressure of 4e51 Pa broke the 250 m/s
+                    // Forrestal run)
+                    if is_void[m] {
+                        continue;
+                    }
+                    let fl = &mat_flux[m];
+                    let moved = mass0[m].abs() + fl.mass[lo].abs() + fl.mass[hi].abs();
+                    let massless = (mass[m] <= 0.0 && vol[m] < crate::materials::VF_DUST * post[c])
+                        || (mass[m] > 0.0 && mass[m] < MASS_ROUNDOFF * moved);
+                    if vol[m] >= 0.0 && (vol[m] < VF_FLUSH * post[c] || massless) && residue {
                         let to =
                             void_idx.unwrap_or_else(|| (0..nmat).max_by(|&x, &y| vol[x].total_cmp(&vol[y])).unwrap());
                         if to != m {

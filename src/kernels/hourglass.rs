@@ -49,16 +49,23 @@ pub fn void_fraction(mats: &[MaterialFields]) -> &[f64] {
     mats.iter().find(|m| m.is_void()).map_or(&[][..], |m| &m.vf[..])
 }
 
-/// Hourglass viscosity Q of cell (i, j, k), N s/m. Zero in cells that hold void or that the
-/// projectile cuts. There a free surface or the body's boundary crosses the cell, so the node
-/// velocities are not a smooth field: across the contact they jump from the body's to the
-/// target's by design, and damping that jump would be viscous drag on the body. Dust at a
-/// free surface carries no pressure against void (`materials::eos_in_cell`), so it should
-/// carry no hourglass force either. It would otherwise push on walls it does not touch.
+/// Void fraction above which a cell gets no hourglass control: 0, i.e. any cell with void.
+/// Half-void (0.5, the rule that places the target's faces) gives better depths and energy
+/// balance in the Forrestal runs. But the remap's clamp on nearly emptied free-surface nodes
+/// (`advec_mom`) then loses momentum above round-off (docs/VALIDATION.md, "Noise in the
+/// target"). So 0 stays until that clamp conserves momentum.
+pub const DUST_VOID_FRACTION: f64 = 0.0;
+
+/// Hourglass viscosity Q of cell (i, j, k), N s/m. Zero in cells the projectile cuts, and in
+/// cells whose void fraction is above [`DUST_VOID_FRACTION`]. Across the contact the node
+/// velocities jump from the body's to the target's by design, and damping that jump would be
+/// viscous drag on the body. Where void is present, a free surface crosses the cell. Dust
+/// there carries no pressure against void (`materials::eos_in_cell`), and it should carry no
+/// hourglass force either, which would push it against walls it does not touch.
 #[inline(always)]
 pub fn coefficient(grid: &Grid, cells: &Cells, void: &[f64], i: usize, j: usize, k: usize) -> f64 {
     let c = grid.c(i, j, k);
-    if (!cells.occupied.is_empty() && cells.occupied[c] > 0.0) || (!void.is_empty() && void[c] > 0.0) {
+    if (!cells.occupied.is_empty() && cells.occupied[c] > 0.0) || (!void.is_empty() && void[c] > DUST_VOID_FRACTION) {
         return 0.0;
     }
     let (kappa, density, sound_speed) = (cells.kappa, cells.density, cells.sound_speed);
@@ -66,8 +73,8 @@ pub fn coefficient(grid: &Grid, cells: &Cells, void: &[f64], i: usize, j: usize,
     if r == 0.0 {
         return 0.0;
     }
-    let l = grid.volume(i, j, k).cbrt();
-    0.25 * kappa * r * l * l
+    let area = grid.width_pow_2_3[0][i] * grid.width_pow_2_3[1][j] * grid.width_pow_2_3[2][k];
+    0.25 * kappa * r * area
 }
 
 /// Sign of corner `a` (= di + 2 dj + 4 dk) along axis `bit`: xi, eta or zeta = +-1.
