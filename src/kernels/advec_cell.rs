@@ -330,3 +330,56 @@ pub fn update(
         });
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Axis, GHOST};
+
+    /// A material that leaves a cell through one face except for a mass at the round-off of
+    /// that balance is flushed to the void (no density, energy or history made of noise), and
+    /// one that keeps a real share stays.
+    #[test]
+    fn round_off_residue_is_flushed_and_real_residue_kept() {
+        let ax = Axis::uniform(0.0, 1.0, 1).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let (nc, nn) = (g.cell_len(), g.node_len());
+        let c = g.c(GHOST, GHOST, GHOST);
+        let (lo, hi) = (g.n(GHOST, GHOST, GHOST), g.n(GHOST + 1, GHOST, GHOST));
+        let v = g.volume(GHOST, GHOST, GHOST);
+        for (left, flushed) in [(1e-10, true), (1e-6, false)] {
+            let mut solid =
+                MaterialFields { vf: vec![0.0; nc], density: vec![0.0; nc], sie: vec![0.0; nc], ..Default::default() };
+            let mut void = MaterialFields { vf: vec![0.0; nc], ..Default::default() };
+            solid.vf[c] = 0.5;
+            solid.density[c] = 2000.0;
+            solid.sie[c] = 100.0;
+            void.vf[c] = 0.5;
+            let held = 2000.0 * 0.5 * v;
+            // the solid's volume leaves at the high face, its mass all but `left` kg (1e-13 and
+            // 1e-9 of the 1000 kg held: below and above MASS_ROUNDOFF)
+            let mut fs =
+                MaterialFlux { volume: vec![0.0; nn], mass: vec![0.0; nn], energy: vec![0.0; nn], extra: vec![] };
+            fs.volume[hi] = 0.5 * v * (1.0 - 1e-3);
+            fs.mass[hi] = held - left;
+            fs.energy[hi] = 100.0 * (held - left);
+            let mut fv = MaterialFlux { volume: vec![0.0; nn], ..Default::default() };
+            fv.volume[lo] = 0.5 * v * (1.0 - 1e-3);
+            let mut mats = vec![solid, void];
+            let (pre, post) = (vec![v; nc], vec![v; nc]);
+            let mut cell_mass = vec![0.0; nc];
+            update(&g, 0, &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
+            if flushed {
+                assert_eq!((mats[0].vf[c], mats[0].density[c], mats[0].sie[c]), (0.0, 0.0, 0.0));
+                assert_eq!(mats[1].vf[c], 1.0);
+            } else {
+                // kept, with its energy to the cancellation error of the balance: one ulp of
+                // the 1e5 J held over the 1e-4 J left is 1.5e-7 relative; asserted to 1e-5
+                assert!(mats[0].vf[c] > 0.0);
+                assert!((mats[0].sie[c] - 100.0).abs() < 1e-5 * 100.0, "sie {}", mats[0].sie[c]);
+                // mass to one ulp of the 1000 kg held (1.1e-13 kg, 1.1e-7 of it), asserted to 1e-6
+                assert!((cell_mass[c] - left).abs() < 1e-6 * left, "mass {}", cell_mass[c]);
+            }
+        }
+    }
+}
