@@ -4,6 +4,7 @@ cmake_minimum_required(VERSION 3.22)
 project(cel3d VERSION 0.1.0 LANGUAGES C)
 
 option(CEL3D_WITH_HDF5 "build with the cargo feature hdf5" ON)
+option(CEL3D_WITH_MPI "build with the cargo feature mpi (needs an MPI: mpich + libmpich-dev, libclang-dev)" OFF)
 set(CEL3D_CARGO_PROFILE release CACHE STRING "cargo profile for the library")
 find_program(CARGO_EXECUTABLE cargo REQUIRED HINTS $ENV{HOME}/.cargo/bin)
 
@@ -17,6 +18,14 @@ set(features "")
 if(CEL3D_WITH_HDF5)
   list(APPEND features hdf5)
 endif()
+if(CEL3D_WITH_MPI)
+  list(APPEND features mpi)
+  if(CMAKE_Fortran_COMPILER)
+    find_package(MPI REQUIRED COMPONENTS C Fortran)
+  else()
+    find_package(MPI REQUIRED COMPONENTS C)
+  endif()
+endif()
 list(JOIN features "," features_csv)
 set(cargo_features_arg --no-default-features)
 if(features_csv)
@@ -27,8 +36,12 @@ set(CARGO_TARGET_DIR ${CMAKE_SOURCE_DIR}/target CACHE PATH "cargo target directo
 set(CEL3D_LIBDIR ${CARGO_TARGET_DIR}/${CEL3D_CARGO_PROFILE})
 set(CEL3D_INCDIR ${CMAKE_SOURCE_DIR}/include)
 
+set(cargo_env CARGO_TARGET_DIR=${CARGO_TARGET_DIR})
+if(CEL3D_WITH_MPI)
+  list(APPEND cargo_env MPICC=${MPI_C_COMPILER}) # rsmpi builds against the MPI CMake found
+endif()
 add_custom_target(cel3d_cargo ALL
-  COMMAND ${CMAKE_COMMAND} -E env CARGO_TARGET_DIR=${CARGO_TARGET_DIR}
+  COMMAND ${CMAKE_COMMAND} -E env ${cargo_env}
           ${CARGO_EXECUTABLE} build --profile ${CEL3D_CARGO_PROFILE} --lib --bin cel3d
           --manifest-path ${CMAKE_SOURCE_DIR}/Cargo.toml ${cargo_features_arg}
   BYPRODUCTS ${CEL3D_LIBDIR}/libcel3d.so ${CEL3D_LIBDIR}/libcel3d.a
@@ -54,6 +67,10 @@ if(CEL3D_WITH_HDF5)
   else()
     set(CEL3D_NATIVE_LIBS "-lhdf5 ${CEL3D_NATIVE_LIBS}")
   endif()
+endif()
+if(CEL3D_WITH_MPI)
+  list(JOIN MPI_C_LIBRARIES " " mpi_libs)
+  set(CEL3D_NATIVE_LIBS "${mpi_libs} ${CEL3D_NATIVE_LIBS}")
 endif()
 string(REPLACE " " ";" CEL3D_NATIVE_LIBS_CMAKE "${CEL3D_NATIVE_LIBS}")
 configure_file(cmake/cel3dConfig.cmake.in ${CMAKE_BINARY_DIR}/cel3dConfig.cmake @ONLY)
@@ -141,6 +158,28 @@ if(CMAKE_Fortran_COMPILER)
 else()
   add_test(NAME f_sedov_32 COMMAND ${CMAKE_COMMAND} -E echo "Fortran compiler not found: skipped")
   set_tests_properties(f_sedov_32 PROPERTIES LABELS fortran SKIP_REGULAR_EXPRESSION "skipped")
+endif()
+
+# MPI hosts (label mpi): two groups of 2 ranks, one decomposed simulation per group, each
+# checked bit for bit against the same scene run alone; MPI used again after cel_sim_destroy.
+if(CEL3D_WITH_MPI)
+  set(mpi_env "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  add_executable(c_mpi_host c-examples/mpi_host.c)
+  target_compile_options(c_mpi_host PRIVATE ${warn})
+  target_link_libraries(c_mpi_host PRIVATE cel3d_shared MPI::MPI_C)
+  set(mpi_hosts c_mpi_host)
+  if(CMAKE_Fortran_COMPILER)
+    add_executable(f_mpi_host fortran-examples/mpi_host.f90)
+    target_link_libraries(f_mpi_host PRIVATE cel3d_fortran cel3d_shared MPI::MPI_Fortran)
+    list(APPEND mpi_hosts f_mpi_host)
+  endif()
+  foreach(t ${mpi_hosts})
+    add_test(NAME ${t}_np4 COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 4 ${MPIEXEC_PREFLAGS}
+             $<TARGET_FILE:${t}> ${MPIEXEC_POSTFLAGS})
+    # every rank must report: a run that fell back to one rank per process would not print 3/4
+    set_tests_properties(${t}_np4 PROPERTIES ENVIRONMENT "${mpi_env}" TIMEOUT 300 LABELS mpi
+                         PASS_REGULAR_EXPRESSION "rank 3/4 ok")
+  endforeach()
 endif()
 
 # Install into a temporary prefix and build the C and Fortran examples out of tree against it,

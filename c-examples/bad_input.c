@@ -113,6 +113,21 @@ int main(void) {
       ++failures;
     }
     expect("restart NULL out", cel_sim_restart("x.cel3d", NULL, NULL), CEL_ERR_NULL, "out_sim");
+    expect("create_mpi NULL out", cel_sim_create_mpi(NULL, 0, NULL), CEL_ERR_NULL, "out_sim");
+    {
+      /* without MPI initialised (this program never calls MPI_Init) the call is refused */
+      cel_sim *m = (cel_sim *)&one;
+      int st = cel_sim_create_mpi(NULL, 0, &m);
+      int want = cel_has_feature("mpi") ? CEL_ERR_MPI : CEL_ERR_NOT_BUILT;
+      expect("create_mpi without MPI", st, want, cel_has_feature("mpi") ? "not initialised" : "without the 'mpi' feature");
+      if (m != NULL) { printf("FAIL create_mpi left *out_sim set\n"); ++failures; }
+    }
+    expect("set_decomposition NULL handle", cel_sim_set_decomposition(NULL, 1, 1, 1), CEL_ERR_NULL, "sim");
+    {
+      int64_t o3[3], c3[3];
+      int r, n;
+      expect("local_box NULL handle", cel_sim_local_box(NULL, o3, c3, &r, &n), CEL_ERR_NULL, "sim");
+    }
   }
 
   /* logging: bad level, then info records through the callback */
@@ -217,6 +232,15 @@ int main(void) {
   expect("radial NaN speed", cel_velocity_set_radial(sim, lo, NAN), CEL_ERR_ARG, "speed");
   expect("cycle before initialize", cel_sim_cycle(sim, (int64_t *)buf), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
   expect("checkpoint before initialize", cel_sim_checkpoint(sim, "/tmp/cel3d_never.cel3d"), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
+  {
+    int64_t o3[3], c3[3];
+    int r, n;
+    expect("local_box before initialize", cel_sim_local_box(sim, o3, c3, &r, &n), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
+    expect("local_box NULL offset", cel_sim_local_box(sim, NULL, c3, &r, &n), CEL_ERR_NULL, "offset");
+    expect("decomposition negative", cel_sim_set_decomposition(sim, -1, 1, 1), CEL_ERR_ARG, "positive");
+    expect("decomposition mixed zero", cel_sim_set_decomposition(sim, 0, 2, 1), CEL_ERR_ARG, "positive");
+    expect("decomposition automatic", cel_sim_set_decomposition(sim, 0, 0, 0), CEL_OK, NULL);
+  }
   if (cel_sim_state(sim) != 0) { printf("FAIL state not describing\n"); ++failures; }
 
   /* regions */

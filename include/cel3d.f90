@@ -13,7 +13,8 @@ module cel3d
   integer(c_int32_t), parameter :: CEL_OK = 0, CEL_ERR_NULL = -1, CEL_ERR_ARG = -2, &
        CEL_ERR_SIZE = -3, CEL_ERR_WRONG_STATE = -4, CEL_ERR_UNKNOWN = -5, CEL_ERR_IO = -6, &
        CEL_ERR_UNSTABLE = -7, CEL_ERR_POISONED = -8, CEL_ERR_PANIC = -9, CEL_ERR_NOT_BUILT = -10, &
-       CEL_ERR_SCENE = -11, CEL_ERR_MEMORY = -12, CEL_ERR_CANCELLED = -13, CEL_WARN_END_TIME = 1
+       CEL_ERR_SCENE = -11, CEL_ERR_MEMORY = -12, CEL_ERR_CANCELLED = -13, CEL_ERR_MPI = -14, &
+       CEL_WARN_END_TIME = 1
   ! Number of HJC parameters (cel_material_add_hjc, cel_hjc_preset_parameters).
   integer(c_int32_t), parameter :: CEL_HJC_PARAMETERS = 20
   ! Log levels (cel_set_log_callback).
@@ -101,6 +102,30 @@ module cel3d
        import :: c_ptr, c_int32_t
        type(c_ptr), value :: config
        type(c_ptr), intent(out) :: sim
+       integer(c_int32_t) :: st
+     end function
+     !> A handle decomposed over the ranks of a communicator, given as its Fortran handle
+     !> (the INTEGER of `use mpi`, or comm%MPI_VAL of `use mpi_f08`); config may be c_null_ptr.
+     function cel_sim_create_mpi(config, fortran_comm, sim) bind(C, name="cel_sim_create_mpi") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: config
+       integer(c_int32_t), value :: fortran_comm
+       type(c_ptr), intent(out) :: sim
+       integer(c_int32_t) :: st
+     end function
+     !> Boxes per axis of the decomposition (0, 0, 0 = automatic); before cel_sim_initialize.
+     function cel_sim_set_decomposition(sim, px, py, pz) bind(C, name="cel_sim_set_decomposition") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: px, py, pz
+       integer(c_int32_t) :: st
+     end function
+     !> This rank's box: global offset(3) of its first cell (0-based) and cells(3), rank, ranks.
+     function cel_sim_local_box(sim, offset, cells, rank, ranks) bind(C, name="cel_sim_local_box") result(st)
+       import :: c_ptr, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int64_t), intent(out) :: offset(3), cells(3)
+       integer(c_int32_t), intent(out) :: rank, ranks
        integer(c_int32_t) :: st
      end function
      subroutine c_cel_sim_destroy(sim) bind(C, name="cel_sim_destroy")

@@ -76,6 +76,9 @@
 // The run was stopped by the progress callback.
 #define CEL_ERR_CANCELLED -13
 
+// An MPI call failed, or MPI is not initialised, or the library was built without MPI.
+#define CEL_ERR_MPI -14
+
 // Warning: the requested time was already reached (nothing done).
 #define CEL_WARN_END_TIME 1
 
@@ -163,6 +166,17 @@ typedef struct {
 // called from any thread that is inside a cel3d call, so it must be thread-safe.
 typedef void (*cel_log_fn)(int32_t level, const char *message, void *user);
 
+// Creation options. Set `struct_size = sizeof(cel_config)` so the struct can grow; fields
+// beyond the size the caller passes take their defaults. Pass NULL for all defaults.
+typedef struct {
+  // `sizeof(cel_config)` as compiled by the caller.
+  int64_t struct_size;
+  // Threads of this handle's pool; 0 = `CEL_NUM_THREADS` or all cores.
+  int64_t threads;
+  // Memory budget for the fields in bytes; 0 = what the machine has available.
+  int64_t memory_limit_bytes;
+} cel_config;
+
 // Readout of the projectile. Set `struct_size = sizeof(cel_projectile_state)` before the call.
 typedef struct {
   // `sizeof(cel_projectile_state)` as compiled by the caller (in).
@@ -194,17 +208,6 @@ typedef struct {
   // Time it stopped, exited or left, s (NaN while flying).
   double end_time;
 } cel_projectile_state;
-
-// Creation options. Set `struct_size = sizeof(cel_config)` so the struct can grow; fields
-// beyond the size the caller passes take their defaults. Pass NULL for all defaults.
-typedef struct {
-  // `sizeof(cel_config)` as compiled by the caller.
-  int64_t struct_size;
-  // Threads of this handle's pool; 0 = `CEL_NUM_THREADS` or all cores.
-  int64_t threads;
-  // Memory budget for the fields in bytes; 0 = what the machine has available.
-  int64_t memory_limit_bytes;
-} cel_config;
 
 // Progress callback of `cel_sim_advance_to`: called after every step with the simulated time
 // (s) and cycle; return 0 to continue, non-zero to stop (the call then returns
@@ -413,13 +416,15 @@ int32_t cel_velocity_set_radial(cel_sim *sim, const double *centre, double speed
 // cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
 // "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>",
 // "material_pressure/<material>" (multi-material scenes), "plastic_strain", "material_plastic_strain/<material>"
-// (materials with strength), "damage", "material_damage/<material>" (HJC).
+// (materials with strength), "damage", "material_damage/<material>" (HJC). On a handle from
+// `cel_sim_create_mpi`, after initialisation, the shape is this rank's box (`cel_sim_local_box`).
 int32_t cel_field_shape(const cel_sim *sim,
                         const char *name,
                         int64_t *shape);
 
 // Copies cell field `name` into `buffer`, which holds `len` doubles; `len` must equal
-// nx*ny*nz. The buffer stays the caller's. Running state only.
+// nx*ny*nz of `cel_field_shape` (under MPI: this rank's box). The buffer stays the caller's.
+// Running state only.
 int32_t cel_field_read(const cel_sim *sim, const char *name, double *buffer, int64_t len);
 
 // Fills `*out` with the current totals (running state). Only the first `out->struct_size`
@@ -443,6 +448,29 @@ int32_t cel_field_view(const cel_sim *sim, const char *name, cel_view *view);
 // severe to `callback` (NULL or `CEL_LOG_OFF` stops them). Process-wide. Fails with
 // `CEL_ERR_WRONG_STATE` if the process already has another Rust `log` logger.
 int32_t cel_set_log_callback(cel_log_fn callback, void *user, int32_t level);
+
+// Creates a handle (as `cel_sim_create`) whose simulation is decomposed over the ranks of the
+// communicator with Fortran handle `fortran_comm`. Every rank of the communicator must call
+// this and then make the same calls in the same order (describe, initialise, step, write):
+// steps, reductions and output are collective. MPI must be initialised by the host, with
+// `MPI_THREAD_SERIALIZED` or more (a lower level is accepted with a warning). Without the
+// `mpi` feature this returns `CEL_ERR_NOT_BUILT`.
+int32_t cel_sim_create_mpi(const cel_config *config, int32_t fortran_comm, cel_sim **out_sim);
+
+// Sets the boxes per axis of the decomposition (before `cel_sim_initialize`); their product
+// must equal the rank count, and every box needs at least 4 cells per axis. 0, 0, 0 restores
+// the automatic choice (the factorisation with the least internal face area).
+int32_t cel_sim_set_decomposition(cel_sim *sim, int32_t px, int32_t py, int32_t pz);
+
+// This rank's box of the grid (after `cel_sim_initialize`): the global index of its first
+// cell and its cell counts per axis (`offset[3]`, `cells[3]`), plus this rank and the rank
+// count. `cel_field_read` and the views give this box (x fastest); a single-rank handle's box
+// is the whole grid.
+int32_t cel_sim_local_box(cel_sim *sim,
+                          int64_t *offset,
+                          int64_t *cells,
+                          int32_t *rank,
+                          int32_t *ranks);
 
 // Declares the rigid projectile: nose `"ogive"` (caliber-radius-head `crh`, nose length
 // d sqrt(crh - 1/4)), `"hemisphere"` or `"flat"` (`crh` ignored); shank diameter (m), total

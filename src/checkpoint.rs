@@ -447,7 +447,7 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     s.initial.pack(&mut w);
     s.timers.pack(&mut w);
     s.sie_floor.pack(&mut w);
-    s.energy_unbalanced.pack(&mut w);
+    s.energy_unbalanced.value().pack(&mut w);
     // fields
     s.fields.mats.len().pack(&mut w);
     for mf in &s.fields.mats {
@@ -476,6 +476,12 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
 
 /// Writes a checkpoint of a running simulation to `path` atomically.
 pub fn write(sim: &Simulation, path: &Path) -> Result<()> {
+    if sim.comm.size() > 1 {
+        return Err(CelError::new(
+            crate::error::Status::ErrMpi,
+            "cel_sim_checkpoint: checkpoints of a run on more than one rank are not supported yet",
+        ));
+    }
     let bytes = encode(sim)?;
     crate::io::atomic_write(path, &bytes)?;
     let s = sim.running("cel_sim_checkpoint")?;
@@ -584,7 +590,8 @@ pub fn decode(bytes: &[u8], path: &Path, threads: usize, memory_limit: usize) ->
         solver.initial = initial;
         solver.timers = timers;
         solver.sie_floor = sie_floor.clone();
-        solver.energy_unbalanced = energy_unbalanced;
+        solver.energy_unbalanced = crate::exact::ExactSum::new();
+        solver.energy_unbalanced.add(energy_unbalanced);
         Ok(())
     })?;
     sim.history = Pack::unpack(r)?;

@@ -92,8 +92,15 @@ pub struct Solver {
     pub shear: Vec<f64>,
     /// Fuzzy-remap priority groups (highest priority first).
     pub groups: Vec<Vec<usize>>,
-    /// Boundary kinds.
+    /// Boundary kinds of the domain's faces.
     pub bc: Boundaries,
+    /// This box's faces: boundary kinds as the kernels see them, neighbouring ranks, the
+    /// communicator (a single box: `Edges::serial(bc)`).
+    pub edges: halo::Edges,
+    /// The decomposition of the domain over the ranks (1x1x1 for a single box).
+    pub decomposition: crate::comm::Decomposition,
+    /// The whole domain's grid (the box's `grid` is a slice of it).
+    pub global_grid: Grid,
     /// Numerical controls.
     pub controls: Controls,
     /// Simulated time, s.
@@ -114,7 +121,7 @@ pub struct Solver {
     /// = created): kinetic energy the remap created in cells with no internal energy to pay
     /// for it, minus the loss returned to dust-only cells. With closed boundaries, total energy
     /// minus this is conserved to round-off.
-    pub energy_unbalanced: f64,
+    pub energy_unbalanced: crate::exact::ExactSum,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
     /// True when the mixture arrays (density, pressure, sound speed, deviatoric stress) belong
@@ -141,11 +148,11 @@ impl Solver {
 
     /// Refreshes ghosts of the material state arrays.
     fn halo_materials(&mut self) {
-        let (g, bc) = (&self.grid, &self.bc);
+        let (g, edges) = (&self.grid, &self.edges);
         for mf in &mut self.fields.mats {
-            halo::fill(g, &mut mf.vf, CELL, halo::EVEN, bc);
-            halo::fill(g, &mut mf.density, CELL, halo::EVEN, bc);
-            halo::fill(g, &mut mf.sie, CELL, halo::EVEN, bc);
+            halo::refresh(g, &mut mf.vf, CELL, halo::EVEN, edges);
+            halo::refresh(g, &mut mf.density, CELL, halo::EVEN, edges);
+            halo::refresh(g, &mut mf.sie, CELL, halo::EVEN, edges);
             for (q, a) in mf.extra.iter_mut().enumerate() {
                 let parity = if q < 6 {
                     let (x, y) = strength::COMPONENTS[q];
@@ -153,16 +160,16 @@ impl Solver {
                 } else {
                     halo::EVEN
                 };
-                halo::fill(g, a, CELL, parity, bc);
+                halo::refresh(g, a, CELL, parity, edges);
             }
         }
     }
 
     fn halo_velocity(&mut self, which1: bool) {
-        let (g, bc) = (&self.grid, &self.bc);
+        let (g, edges) = (&self.grid, &self.edges);
         let v = if which1 { &mut self.fields.velocity1 } else { &mut self.fields.velocity0 };
         for (d, a) in v.iter_mut().enumerate() {
-            halo::fill(g, a, NODE, halo::odd(d), bc);
+            halo::refresh(g, a, NODE, halo::odd(d), edges);
         }
     }
 
@@ -187,13 +194,13 @@ impl Solver {
             &mut f.sound_speed,
         );
         for a in [&mut f.density, &mut f.pressure, &mut f.sound_speed] {
-            halo::fill(&self.grid, a, CELL, halo::EVEN, &self.bc);
+            halo::refresh(&self.grid, a, CELL, halo::EVEN, &self.edges);
         }
         if !f.stress.is_empty() {
             strength::mix(&self.grid, &f.mats, &mut f.stress);
             for (q, a) in f.stress.iter_mut().enumerate() {
                 let (x, y) = strength::COMPONENTS[q];
-                halo::fill(&self.grid, a, CELL, halo::odd2(x, y), &self.bc);
+                halo::refresh(&self.grid, a, CELL, halo::odd2(x, y), &self.edges);
             }
         }
     }
@@ -202,7 +209,7 @@ impl Solver {
     pub fn stable_dt(&self) -> f64 {
         let f = &self.fields;
         let raw = calc_dt::stable(&self.grid, &f.density, &f.sound_speed, &f.viscosity, &f.velocity0);
-        (self.controls.cfl * raw).min(self.controls.dt_max)
+        (self.controls.cfl * self.edges.comm.min(raw)).min(self.controls.dt_max)
     }
 
     /// Prepares a step: eos, viscosity and the stable step (with the growth limit). Returns the
@@ -226,7 +233,7 @@ impl Solver {
                 &mut f.viscosity,
             );
             for a in f.viscosity.iter_mut() {
-                halo::fill(&self.grid, a, CELL, halo::EVEN, &self.bc);
+                halo::refresh(&self.grid, a, CELL, halo::EVEN, &self.edges);
             }
         });
         let mut dt = timed!(self, 2, self.stable_dt());
@@ -264,7 +271,7 @@ impl Solver {
             if self.projectile.is_some() {
                 timed!(self, 10, self.move_projectile(dt));
             }
-            timed!(self, 8, self.check(dt))?;
+            timed!(self, 8, self.edges.comm.agree(self.check(dt)))?;
             timed!(self, 0, self.update_eos());
         }
         std::mem::swap(&mut self.fields.velocity0, &mut self.fields.velocity1);
@@ -279,18 +286,19 @@ impl Solver {
 
     fn lagrange(&mut self, dt: f64) {
         let kappa = self.hourglass_kappa();
-        let (g, bc) = (&self.grid, &self.bc);
+        let (g, edges) = (&self.grid, &self.edges);
+        let bc = &edges.bc;
         let f = &mut self.fields;
         timed!(self, 3, {
             let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
             pdv::predict(g, dt, &self.models, &mut f.mats, occ, &f.velocity0, &f.viscosity, &mut f.pressure);
-            halo::fill(g, &mut f.pressure, CELL, halo::EVEN, bc);
+            halo::refresh(g, &mut f.pressure, CELL, halo::EVEN, edges);
         });
         timed!(self, 4, {
             if kappa.is_some() {
                 // the hourglass control reads the void fraction of the ghost cells too
                 if let Some(v) = f.mats.iter_mut().find(|m| m.is_void()) {
-                    halo::fill(g, &mut v.vf, CELL, halo::EVEN, bc);
+                    halo::refresh(g, &mut v.vf, CELL, halo::EVEN, edges);
                 }
             }
             let occupied = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
@@ -313,13 +321,13 @@ impl Solver {
                 cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
             );
             for (d, a) in f.velocity1.iter_mut().enumerate() {
-                halo::fill(g, a, NODE, halo::odd(d), bc);
+                halo::refresh(g, a, NODE, halo::odd(d), edges);
             }
         });
         if let Some(pc) = &mut self.projectile {
             timed!(self, 10, {
                 let rho_ref = self.models.iter().filter_map(Model::reference_density).fold(0.0, f64::max);
-                pc.last = couple::constrain(
+                let (mut sums, nodes) = couple::constrain(
                     g,
                     &pc.body,
                     &pc.block,
@@ -330,12 +338,20 @@ impl Solver {
                     &mut f.velocity1,
                     &mut f.mats,
                 );
+                // every rank applies the same (exactly summed) exchange to its copy of the body
+                edges.comm.sum_exact(&mut sums);
+                pc.last = couple::Exchange::from_sums(&sums, edges.comm.sum_u64(nodes as u64) as usize);
                 for (d, a) in f.velocity1.iter_mut().enumerate() {
-                    halo::fill(g, a, NODE, halo::odd(d), bc);
+                    halo::refresh(g, a, NODE, halo::odd(d), edges);
                 }
             });
         }
-        timed!(self, 5, flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux));
+        timed!(self, 5, {
+            flux_calc::update(g, dt, &f.velocity0, &f.velocity1, &mut f.volume_flux);
+            for (d, a) in f.volume_flux.iter_mut().enumerate() {
+                halo::exchange(g, a, face(d), edges);
+            }
+        });
         // The strength kernel works on the start-of-step state (its deviatoric work uses the
         // start-of-step material volume, as the stress forces do); the corrector then uses the
         // predictor's stored half-step pressures, untouched by what the strength kernel changes.
@@ -374,7 +390,7 @@ impl Solver {
         for &dir in &order {
             timed!(self, 8, self.halo_materials());
             timed!(self, 6, {
-                let (g, bc) = (&self.grid, &self.bc);
+                let (g, edges) = (&self.grid, &self.edges);
                 let f = &mut self.fields;
                 advec_cell::volumes(g, dir, remaining, &f.volume_flux, &mut f.pre_volume, &mut f.post_volume);
                 advec_cell::fluxes(
@@ -388,12 +404,13 @@ impl Solver {
                     &mut f.mass_flux,
                 );
                 advec_cell::update(g, dir, &mut f.mats, &f.mat_flux, &f.pre_volume, &f.post_volume, &mut f.cell_mass);
-                halo::fill(g, &mut f.cell_mass, CELL, halo::EVEN, bc);
-                halo::fill(g, &mut f.mass_flux, face(dir), halo::odd(dir), bc);
+                halo::refresh(g, &mut f.cell_mass, CELL, halo::EVEN, edges);
+                halo::refresh(g, &mut f.mass_flux, face(dir), halo::odd(dir), edges);
             });
             timed!(self, 8, self.halo_velocity(true));
             timed!(self, 7, {
-                let (g, bc) = (&self.grid, &self.bc);
+                let (g, edges) = (&self.grid, &self.edges);
+                let bc = &edges.bc;
                 let f = &mut self.fields;
                 advec_mom::node_mass(
                     g,
@@ -417,18 +434,39 @@ impl Solver {
                     bc,
                 );
                 if self.controls.kinetic_energy_fix {
-                    self.energy_unbalanced += advec_mom::kinetic_energy_fix(
+                    let e = advec_mom::kinetic_energy_fix(
                         g,
                         &mut f.mats,
                         &f.cell_mass,
                         &f.node_mass_post,
                         &f.kinetic_defect,
                     );
+                    self.energy_unbalanced.merge(&e);
                 }
             });
             remaining[dir] = false;
         }
         self.halo_velocity(true);
+        self.exchange_masses();
+    }
+
+    /// Refreshes the ghosts of the start-of-step velocities (after painting the initial state).
+    pub fn refresh_velocity0(&mut self) {
+        self.halo_velocity(false);
+    }
+
+    /// Brings the material volume fractions and densities of the ghost cells across internal
+    /// faces up to date (the last sweep changed them after its refresh): the totals weigh each
+    /// node by the mass of all 8 cells around it. Nothing to do in a single box.
+    pub fn exchange_masses(&mut self) {
+        if !self.edges.decomposed() {
+            return;
+        }
+        let (g, edges) = (&self.grid, &self.edges);
+        for mf in &mut self.fields.mats {
+            halo::exchange(g, &mut mf.vf, CELL, edges);
+            halo::exchange(g, &mut mf.density, CELL, edges);
+        }
     }
 
     /// Applies the step's exchange to the projectile, moves it, recomputes its occupancy and
@@ -443,18 +481,21 @@ impl Solver {
         let s = pc.body.state;
         let mid = |a: [f64; 3], b: [f64; 3]| [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])];
         pc.body.advance(dt, mid(v0, s.velocity), mid(w0, s.omega));
-        let before = pc.block.clone();
+        let before = couple::occupancy_block(&self.grid, &pc.block);
         pc.block = couple::block(&self.grid, &pc.body);
         let g = &self.grid;
-        couple::occupancy(g, &pc.body, pc.samples, &before, &pc.block, &mut pc.fraction);
-        let (moved, left, work) =
-            couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats);
+        let now = couple::occupancy_block(g, &pc.block);
+        couple::occupancy(g, &pc.body, pc.samples, &before, &now, &mut pc.fraction);
+        let mut sums = couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats);
+        self.edges.comm.sum_exact(&mut sums);
+        let [moved, left, work] = [sums[0].value(), sums[1].value(), sums[2].value()];
         pc.displaced += moved;
         pc.exclusion_work += work;
         pc.embedded = left;
         pc.embedded_max = pc.embedded_max.max(left);
         let (lo, hi) = pc.body.bounds();
-        let g = &self.grid;
+        // the whole domain's faces
+        let g = &self.global_grid;
         let inside = (0..3).all(|d| {
             let (a, b) = (g.nodes[d][crate::mesh::GHOST], g.nodes[d][crate::mesh::GHOST + g.cells[d]]);
             // a mirror plane cuts the body by design
@@ -479,9 +520,9 @@ impl Solver {
                     "unstable at cycle {} (t = {:.6e} s): cell ({}, {}, {}) material '{}' field '{}' = {v:e}",
                     self.cycle + 1,
                     self.time + dt,
-                    i - gh,
-                    j - gh,
-                    k - gh,
+                    i - gh + g.offset[0],
+                    j - gh + g.offset[1],
+                    k - gh + g.offset[2],
                     mat,
                     field
                 ),
@@ -574,9 +615,9 @@ impl Solver {
                         "unstable at cycle {} (t = {:.6e} s): node ({}, {}, {}) field 'velocity_{}' = {}",
                         self.cycle + 1,
                         self.time + dt,
-                        i as i64 - gh as i64,
-                        j as i64 - gh as i64,
-                        k as i64 - gh as i64,
+                        (i + g.offset[0]) as i64 - gh as i64,
+                        (j + g.offset[1]) as i64 - gh as i64,
+                        (k + g.offset[2]) as i64 - gh as i64,
                         ["x", "y", "z"][d],
                         self.fields.velocity1[d][n]
                     ),
@@ -604,9 +645,20 @@ impl Solver {
         })
     }
 
-    /// Conserved totals now (the projectile's domain share included).
+    /// Total energy the kinetic-energy fix could not balance, J, over all ranks (see the
+    /// field `energy_unbalanced`; a collective call under MPI).
+    pub fn energy_unbalanced_total(&self) -> f64 {
+        let mut s = [self.energy_unbalanced.clone()];
+        self.edges.comm.sum_exact(&mut s);
+        s[0].value()
+    }
+
+    /// Conserved totals now (the projectile's domain share included); a collective call under
+    /// MPI, with the same bits on every rank and for every decomposition.
     pub fn totals(&self) -> Totals {
-        let mut t = summary::totals(&self.grid, &self.fields.mats, &self.fields.velocity0);
+        let mut s = summary::sums(&self.grid, &self.fields.mats, &self.fields.velocity0);
+        self.edges.comm.sum_exact(&mut s);
+        let mut t = Totals::from_sums(&s);
         if let Some(pc) = &self.projectile {
             let v = pc.body.state.velocity;
             let m = pc.body.geometry.mass * pc.share;

@@ -38,6 +38,7 @@ status_table! {
     ErrScene = -11, "the scene file is invalid";
     ErrMemory = -12, "the requested grid or particle count does not fit in memory";
     ErrCancelled = -13, "the run was stopped by the progress callback";
+    ErrMpi = -14, "an MPI call failed, or MPI is not initialised, or the library was built without MPI";
     WarnEndTime = 1, "warning: the requested time was already reached";
 }
 

@@ -6,8 +6,10 @@
 pub mod bench;
 pub mod cavity;
 pub mod checkpoint;
+pub mod comm;
 pub mod driver;
 pub mod error;
+pub mod exact;
 pub mod ffi;
 pub mod fields;
 pub mod fuzzing;

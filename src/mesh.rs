@@ -133,6 +133,11 @@ pub struct Grid {
     /// scale of the hourglass viscosity (`kernels::hourglass`), kept so the kernel needs no
     /// cube root per cell and node.
     pub width_pow_2_3: [Vec<f64>; 3],
+    /// Global cell index of the first interior cell per axis: 0 for the whole domain, the
+    /// rank's box corner under a domain decomposition (`comm`).
+    pub offset: [usize; 3],
+    /// Interior cells of the whole domain per axis (equal to `cells` without decomposition).
+    pub global_cells: [usize; 3],
 }
 
 impl Grid {
@@ -172,7 +177,47 @@ impl Grid {
             width[d] = w;
         }
         let width_pow_2_3 = std::array::from_fn(|d| width[d].iter().map(|w: &f64| w.powf(2.0 / 3.0)).collect());
-        Grid { cells, nodes, width, width_pow_2_3 }
+        Grid { cells, nodes, width, width_pow_2_3, offset: [0; 3], global_cells: cells }
+    }
+
+    /// The box of `cells` interior cells starting at global cell `offset` of this (whole-domain)
+    /// grid, with its ghost layers: the padded arrays are slices of this grid's, so a ghost
+    /// layer across an internal face has the neighbouring box's coordinates exactly.
+    pub fn sub(&self, offset: [usize; 3], cells: [usize; 3]) -> Grid {
+        let slice = |a: &[f64], d: usize, extra: usize| a[offset[d]..offset[d] + cells[d] + 2 * GHOST + extra].to_vec();
+        Grid {
+            cells,
+            nodes: std::array::from_fn(|d| slice(&self.nodes[d], d, 1)),
+            width: std::array::from_fn(|d| slice(&self.width[d], d, 0)),
+            width_pow_2_3: std::array::from_fn(|d| slice(&self.width_pow_2_3[d], d, 0)),
+            offset: std::array::from_fn(|d| self.offset[d] + offset[d]),
+            global_cells: self.global_cells,
+        }
+    }
+
+    /// True when side `side` (0 low, 1 high) of axis `d` is a face of the whole domain, false
+    /// when a neighbouring box lies across it.
+    #[inline]
+    pub fn at_domain_face(&self, d: usize, side: usize) -> bool {
+        if side == 0 { self.offset[d] == 0 } else { self.offset[d] + self.cells[d] == self.global_cells[d] }
+    }
+
+    /// Padded cell indices on axis `d` of the cells inside the whole domain: the interior plus
+    /// the ghost layers across internal faces (they hold the neighbour's cells).
+    #[inline]
+    pub fn domain_cells(&self, d: usize) -> std::ops::Range<usize> {
+        let lo = if self.at_domain_face(d, 0) { GHOST } else { 0 };
+        let hi = if self.at_domain_face(d, 1) { GHOST + self.cells[d] } else { 2 * GHOST + self.cells[d] };
+        lo..hi
+    }
+
+    /// Padded node indices on axis `d` that this box owns: the interior nodes, except the high
+    /// face's when a neighbouring box lies across it (that box owns it), so every node of the
+    /// domain is owned exactly once.
+    #[inline]
+    pub fn owned_nodes(&self, d: usize) -> std::ops::Range<usize> {
+        let hi = if self.at_domain_face(d, 1) { GHOST + self.cells[d] + 1 } else { GHOST + self.cells[d] };
+        GHOST..hi
     }
 
     /// Padded cell counts per axis.

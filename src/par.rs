@@ -5,6 +5,7 @@
 //! do not depend on the thread count or scheduling. Reductions go through [`plane_sums`], which
 //! adds per-plane partial sums in plane order, so sums are bitwise reproducible too.
 
+use crate::exact::ExactSum;
 use rayon::prelude::*;
 use std::marker::PhantomData;
 
@@ -78,6 +79,32 @@ where
         }
     }
     total
+}
+
+/// Exact sums of `N` quantities: `f(k, acc)` adds plane `k`'s terms to `acc`. The result does
+/// not depend on the thread count or on how the domain is split (`exact`).
+pub fn plane_exact_sums<const N: usize, F>(range: std::ops::Range<usize>, f: F) -> [ExactSum; N]
+where
+    F: Fn(usize, &mut [ExactSum; N]) + Sync + Send,
+{
+    range
+        .into_par_iter()
+        .fold(
+            || std::array::from_fn(|_| ExactSum::new()),
+            |mut acc, k| {
+                f(k, &mut acc);
+                acc
+            },
+        )
+        .reduce(
+            || std::array::from_fn(|_| ExactSum::new()),
+            |mut a, b| {
+                for (x, y) in a.iter_mut().zip(&b) {
+                    x.merge(y);
+                }
+                a
+            },
+        )
 }
 
 /// Minimum over planes of a per-plane minimum (order-independent, so reproducible).

@@ -445,20 +445,22 @@ pub struct Coupled {
 }
 
 impl Coupled {
-    /// Couples `body` to a grid; checks symmetry against the mirror planes.
+    /// Couples `body` to a box `grid` of the domain `global` (the same grid for a single box);
+    /// checks symmetry against the mirror planes (the domain's symmetry faces `bc`).
     pub fn new(
         body: Projectile,
         grid: &crate::mesh::Grid,
+        global: &crate::mesh::Grid,
         bc: &crate::kernels::halo::Boundaries,
         void: usize,
         samples: usize,
     ) -> Result<Coupled> {
-        let mirror = crate::kernels::couple::mirrors(grid, bc, &body);
+        let mirror = crate::kernels::couple::mirrors(global, bc, &body);
         for d in 0..3 {
             if !mirror[d] {
                 continue;
             }
-            let x0 = grid.nodes[d][crate::mesh::GHOST];
+            let x0 = global.nodes[d][crate::mesh::GHOST];
             let s = &body.state;
             let tol = 1e-9 * body.geometry.length;
             if (s.centre[d] - x0).abs() > tol || s.axis[d].abs() > 1e-12 || s.velocity[d].abs() > 1e-12 {
@@ -493,7 +495,8 @@ impl Coupled {
             share: 1.0 / (1u32 << k) as f64,
             flight,
         };
-        crate::kernels::couple::occupancy(grid, &c.body, samples, &block, &block, &mut c.fraction);
+        let wide = crate::kernels::couple::occupancy_block(grid, &block);
+        crate::kernels::couple::occupancy(grid, &c.body, samples, &wide, &wide, &mut c.fraction);
         Ok(c)
     }
 }

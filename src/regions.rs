@@ -145,9 +145,11 @@ impl Shape {
                 f
             }
             Shape::Fractions(fr) => {
+                // whole-domain fractions: global cell indices
                 let g = crate::mesh::GHOST;
-                let (nx, ny) = (grid.cells[0], grid.cells[1]);
-                fr[(i - g) + nx * ((j - g) + ny * (k - g))]
+                let o = grid.offset;
+                let (nx, ny) = (grid.global_cells[0], grid.global_cells[1]);
+                fr[(i - g + o[0]) + nx * ((j - g + o[1]) + ny * (k - g + o[2]))]
             }
             _ => {
                 // Corners first: a cell wholly inside or outside needs no sampling.

@@ -6,7 +6,7 @@ use crate::driver::{Controls, Solver};
 use crate::error::{CelError, Result, Status, check_finite, check_non_negative, check_positive};
 use crate::fields::{Fields, bytes_per_cell};
 use crate::io::{HistoryRow, OutputRecord};
-use crate::kernels::halo::{self, Boundaries, BoundaryKind, NODE};
+use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::kernels::summary::Totals;
 use crate::materials::{MAX_MATERIALS, Material, Model, sie_from_pressure};
 use crate::mesh::{Axis, GHOST, Grid};
@@ -116,6 +116,10 @@ pub struct Simulation {
     pub wall_seconds: f64,
     /// The rigid projectile, if declared (`cel_projectile_set_*`, scene `[projectile]`).
     pub projectile: Option<ProjectileSpec>,
+    /// The communicator (a single serial rank unless `cel_sim_create_mpi` gave one).
+    pub comm: std::sync::Arc<crate::comm::Comm>,
+    /// Boxes per axis requested for the decomposition (None = automatic).
+    pub decomposition: Option<[usize; 3]>,
 }
 
 /// A declared rigid projectile.
@@ -171,6 +175,8 @@ impl Simulation {
             outputs: Vec::new(),
             wall_seconds: 0.0,
             projectile: None,
+            comm: std::sync::Arc::new(crate::comm::Comm::serial()),
+            decomposition: None,
         }
     }
 
@@ -189,6 +195,13 @@ impl Simulation {
             };
             return Err(CelError::state(msg));
         }
+        Ok(())
+    }
+
+    /// Runs this simulation on the ranks of `comm` (before `cel_sim_initialize`).
+    pub fn set_communicator(&mut self, comm: crate::comm::Comm) -> Result<()> {
+        self.need(Phase::Describing, "cel_sim_set_communicator")?;
+        self.comm = std::sync::Arc::new(comm);
         Ok(())
     }
 
@@ -532,9 +545,9 @@ impl Simulation {
         pool.install(|| self.paint(&grid, &mut fields))?;
         let models: Vec<Model> = self.materials.iter().map(|m| m.model.clone()).collect();
         // energy scale of the negativity test: the largest initial specific internal or kinetic
-        let u2max = (0..3)
-            .map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b)))
-            .fold(0.0f64, f64::max)
+        let u2max = self
+            .comm
+            .max((0..3).map(|d| fields.velocity0[d].iter().fold(0.0f64, |a, &b| a.max(b * b))).fold(0.0f64, f64::max))
             .max(1e-30);
         // Gas energy is absolute (negative = unphysical beyond round-off of the energy scale);
         // a solid's Mie-Grueneisen energy is relative to its reference state and may go below
@@ -549,7 +562,7 @@ impl Simulation {
                 // of the work done, which the remap's mixing of compaction histories can drive
                 // below zero without any effect on the motion; only NaN/Inf is an instability.
                 Model::Hjc(_) => f64::NEG_INFINITY,
-                _ => -1e-9 * mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs())).max(u2max) - 1e-300,
+                _ => -1e-9 * self.comm.max(mf.sie.iter().fold(0.0f64, |a, &b| a.max(b.abs()))).max(u2max) - 1e-300,
             })
             .collect();
         let mut solver = self.solver(grid, fields, sie_floor)?;
@@ -557,24 +570,37 @@ impl Simulation {
             let (g, mats) = (&solver.grid, &mut solver.fields.mats);
             crate::kernels::couple::carve(g, &pc.block, &pc.fraction, pc.void, mats);
             let mut flight = crate::projectile::Flight::new(&pc.body, f64::INFINITY, f64::INFINITY, ps.filter_hz);
-            let (face, rear) = crate::kernels::couple::faces_along(g, mats, pc.void, flight.tip0, flight.dir);
+            let (face, rear) = crate::kernels::couple::faces_along(
+                g,
+                &solver.global_grid,
+                mats,
+                pc.void,
+                flight.tip0,
+                flight.dir,
+                &solver.edges.comm,
+            );
             flight.face = face;
             flight.rear = rear;
             pc.flight = flight;
         }
         pool.install(|| {
+            solver.refresh_velocity0();
+            solver.exchange_masses();
             solver.update_eos();
             solver.initial = solver.totals();
         });
-        log::info!(
-            "initialised {}x{}x{} cells ({} threads, about {} MiB of fields), materials: {}",
-            solver.grid.cells[0],
-            solver.grid.cells[1],
-            solver.grid.cells[2],
-            pool.current_num_threads(),
-            (solver.grid.cell_len() * bytes_per_cell(&self.materials)) >> 20,
-            self.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
-        );
+        // under MPI rank 0 speaks for the run
+        if self.comm.is_root() {
+            log::info!(
+                "initialised {}x{}x{} cells ({} threads, about {} MiB of fields), materials: {}",
+                solver.global_grid.cells[0],
+                solver.global_grid.cells[1],
+                solver.global_grid.cells[2],
+                pool.current_num_threads(),
+                (solver.grid.cell_len() * bytes_per_cell(&self.materials)) >> 20,
+                self.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+            );
+        }
         self.history.push(HistoryRow {
             time: 0.0,
             cycle: 0,
@@ -607,7 +633,7 @@ impl Simulation {
 
     /// Grid, thread pool and zeroed fields for the description (memory checked first).
     fn allocate(&self) -> Result<(Grid, rayon::ThreadPool, Fields)> {
-        let grid = self.described_grid("cel_sim_initialize")?;
+        let grid = self.local_grid()?;
         if self.materials.is_empty() {
             return Err(CelError::state("cel_sim_initialize: no material declared (cel_material_add_ideal_gas)"));
         }
@@ -636,6 +662,20 @@ impl Simulation {
         Ok((grid, pool, fields))
     }
 
+    /// The whole domain's grid, its decomposition over the ranks, and this rank's box.
+    fn boxes(&self) -> Result<(Grid, crate::comm::Decomposition, Grid)> {
+        let global = self.described_grid("cel_sim_initialize")?;
+        let d = crate::comm::Decomposition::new(self.comm.size(), global.cells, self.decomposition)?;
+        let (offset, cells) = d.box_of(self.comm.rank());
+        let local = global.sub(offset, cells);
+        Ok((global, d, local))
+    }
+
+    /// This rank's box.
+    fn local_grid(&self) -> Result<Grid> {
+        Ok(self.boxes()?.2)
+    }
+
     /// The solver around allocated fields: models, remap priority groups, the projectile coupled
     /// in its declared state.
     fn solver(&self, grid: Grid, fields: Fields, sie_floor: Vec<f64>) -> Result<Solver> {
@@ -647,7 +687,23 @@ impl Simulation {
             .iter()
             .map(|p| (0..self.materials.len()).filter(|&m| self.materials[m].priority == *p).collect())
             .collect();
+        let (global_grid, decomposition, _) = self.boxes()?;
+        let rank = self.comm.rank();
+        let neighbours: [[Option<usize>; 2]; 3] =
+            std::array::from_fn(|d| std::array::from_fn(|side| decomposition.neighbour(rank, d, side)));
+        let mut edge_bc = self.bc;
+        for d in 0..3 {
+            for side in 0..2 {
+                if neighbours[d][side].is_some() {
+                    edge_bc[d][side] = BoundaryKind::Outflow;
+                }
+            }
+        }
+        let edges = crate::kernels::halo::Edges { bc: edge_bc, neighbours, comm: self.comm.clone() };
         let mut solver = Solver {
+            edges,
+            decomposition,
+            global_grid,
             grid,
             fields,
             materials: self.materials.clone(),
@@ -664,7 +720,7 @@ impl Simulation {
             initial: Totals::default(),
             timers: [0.0; 11],
             sie_floor,
-            energy_unbalanced: 0.0,
+            energy_unbalanced: crate::exact::ExactSum::new(),
             projectile: None,
             eos_fresh: false,
         };
@@ -674,7 +730,14 @@ impl Simulation {
                     "cel_sim_initialize: a projectile needs a void material (its volume is void to the target)",
                 )
             })?;
-            let pc = crate::projectile::Coupled::new(ps.body.clone(), &solver.grid, &solver.bc, void, ps.samples)?;
+            let pc = crate::projectile::Coupled::new(
+                ps.body.clone(),
+                &solver.grid,
+                &solver.global_grid,
+                &solver.bc,
+                void,
+                ps.samples,
+            )?;
             solver.projectile = Some(pc);
         }
         Ok(solver)
@@ -756,7 +819,8 @@ impl Simulation {
         }
         // What no region covered becomes void, if declared.
         let void = self.materials.iter().position(|m| m.is_void());
-        for k in grid.irange(2) {
+        let mut gap_error = Ok(());
+        'cells: for k in grid.irange(2) {
             for j in grid.irange(1) {
                 for i in grid.irange(0) {
                     let c = grid.c(i, j, k);
@@ -765,19 +829,22 @@ impl Simulation {
                         match void {
                             Some(v) if multi => f.mats[v].vf[c] += gap,
                             _ => {
-                                return Err(CelError::state(format!(
+                                gap_error = Err(CelError::state(format!(
                                     "cel_sim_initialize: cell ({}, {}, {}) is only {:.3}% covered by regions and no void material is declared",
-                                    i - GHOST,
-                                    j - GHOST,
-                                    k - GHOST,
+                                    i - GHOST + grid.offset[0],
+                                    j - GHOST + grid.offset[1],
+                                    k - GHOST + grid.offset[2],
                                     100.0 * covered[c]
                                 )));
+                                break 'cells;
                             }
                         }
                     }
                 }
             }
         }
+        // every rank stops on the first rank's error (no rank is left waiting in a collective)
+        self.comm.agree(gap_error)?;
         for v in &self.velocity_init {
             let VelocityInit::Radial { centre, speed } = v;
             for k in grid.nrange(2) {
@@ -796,7 +863,7 @@ impl Simulation {
         }
         for d in &self.deposits {
             let mut cells = Vec::new();
-            let mut mass = 0.0;
+            let mut mass = crate::exact::ExactSum::new();
             let cell_mass = |c: usize, v: f64| -> f64 {
                 f.mats.iter().filter(|m| !m.is_void()).map(|m| m.vf_at(c) * m.density[c] * v).sum()
             };
@@ -807,25 +874,38 @@ impl Simulation {
                         let r2: f64 = (0..3).map(|a| (x[a] - d.centre[a]).powi(2)).sum();
                         if r2 <= d.radius * d.radius {
                             let c = grid.c(i, j, k);
-                            mass += cell_mass(c, grid.volume(i, j, k));
+                            mass.add(cell_mass(c, grid.volume(i, j, k)));
                             cells.push(c);
                         }
                     }
                 }
             }
-            if cells.is_empty() {
-                // the cell that holds the centre
+            if self.comm.sum_u64(cells.len() as u64) == 0 {
+                // the cell of the whole domain that holds the centre, if it is in this box
+                let global = self.described_grid("cel_sim_initialize")?;
                 let idx: Vec<usize> = (0..3)
                     .map(|a| {
-                        let nodes = &grid.nodes[a];
-                        let r = grid.irange(a);
+                        let nodes = &global.nodes[a];
+                        let r = global.irange(a);
                         r.clone().find(|&i| d.centre[a] >= nodes[i] && d.centre[a] <= nodes[i + 1]).unwrap_or(r.start)
                     })
                     .collect();
-                let c = grid.c(idx[0], idx[1], idx[2]);
-                mass = cell_mass(c, grid.volume(idx[0], idx[1], idx[2]));
-                cells.push(c);
+                let local: Vec<Option<usize>> = (0..3)
+                    .map(|a| {
+                        // idx is a padded index of the whole grid; the box's cells start at offset
+                        let li = (idx[a] - GHOST).checked_sub(grid.offset[a])?;
+                        (li < grid.cells[a]).then_some(li + GHOST)
+                    })
+                    .collect();
+                if let [Some(i), Some(j), Some(k)] = local[..] {
+                    let c = grid.c(i, j, k);
+                    mass.add(cell_mass(c, grid.volume(i, j, k)));
+                    cells.push(c);
+                }
             }
+            let mut total = [mass];
+            self.comm.sum_exact(&mut total);
+            let mass = total[0].value();
             if mass <= 0.0 {
                 return Err(CelError::state("cel_region_deposit_energy: the deposit lies in cells with no mass"));
             }
@@ -836,9 +916,8 @@ impl Simulation {
                 }
             }
         }
-        for (d, a) in f.velocity0.iter_mut().enumerate() {
-            halo::fill(grid, a, NODE, halo::odd(d), &self.bc);
-        }
+        // the velocity ghosts are refreshed by the solver (`initialize`), which knows the
+        // box's neighbours
         Ok(())
     }
 
@@ -923,7 +1002,9 @@ impl Simulation {
             }
             Err(e) => {
                 if e.status == Status::ErrUnstable {
-                    log::error!("{}", e.message);
+                    if self.comm.is_root() {
+                        log::error!("{}", e.message);
+                    }
                     self.poison(&e.message);
                 }
                 Err(e)
@@ -1154,40 +1235,60 @@ impl Simulation {
     /// Writes `fields_<cycle>.h5`, `fields.xmf`, `history.csv` and `summary.json` into `dir`.
     pub fn write_output(&mut self, dir: &std::path::Path) -> Result<()> {
         let solver = self.running("cel_output_write")?;
-        std::fs::create_dir_all(dir).map_err(|e| CelError::io(dir, e))?;
+        let comm = self.comm.clone();
+        let root = comm.is_root();
+        if root {
+            std::fs::create_dir_all(dir).map_err(|e| CelError::io(dir, e))?;
+        }
         let names = self.field_names();
         let n = solver.grid.interior_cells();
-        let mut data = Vec::with_capacity(names.len());
+        let mut local = Vec::with_capacity(names.len());
+        let mut bad = Ok(());
         for name in &names {
             let mut v = vec![0.0; n];
             self.read_field(name, &mut v)?;
             if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-                return Err(CelError::new(
+                let g = &solver.grid;
+                let (nx, ny) = (g.cells[0], g.cells[1]);
+                let (ci, cj, ck) = (i % nx + g.offset[0], (i / nx) % ny + g.offset[1], i / (nx * ny) + g.offset[2]);
+                bad = Err(CelError::new(
                     Status::ErrUnstable,
-                    format!("cel_output_write: field '{name}' has a non-finite value at cell {i}; not written"),
+                    format!(
+                        "cel_output_write: field '{name}' has a non-finite value at cell ({ci}, {cj}, {ck}); not written"
+                    ),
                 ));
+                break;
             }
-            data.push(v);
+            local.push(v);
         }
-        let g = &solver.grid;
-        let nodes: Vec<&[f64]> = (0..3).map(|d| &g.nodes[d][GHOST..GHOST + g.cells[d] + 1]).collect();
-        let fields: Vec<crate::io::hdf5_fields::NamedField> =
-            names.iter().zip(&data).map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
+        comm.agree(bad)?;
+        // one file for the whole domain: the boxes are gathered on rank 0, which writes
+        let data: Vec<Vec<f64>> =
+            local.into_iter().filter_map(|v| comm.gather_cells(&solver.decomposition, v)).collect();
+        let summary = self.summary_json()?;
+        let solver = self.solver.as_ref().unwrap();
+        let g = &solver.global_grid;
         let file = crate::io::field_file_name(solver.cycle);
-        crate::io::hdf5_fields::write(
-            &dir.join(&file),
-            solver.time,
-            solver.cycle,
-            [nodes[0], nodes[1], nodes[2]],
-            g.cells,
-            &fields,
-        )?;
         let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
+        let written = if root {
+            let nodes: Vec<&[f64]> = (0..3).map(|d| &g.nodes[d][GHOST..GHOST + g.cells[d] + 1]).collect();
+            let fields: Vec<crate::io::hdf5_fields::NamedField> = names
+                .iter()
+                .zip(&data)
+                .map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values })
+                .collect();
+            crate::io::hdf5_fields::write(&dir.join(&file), time, cycle, [nodes[0], nodes[1], nodes[2]], cells, &fields)
+        } else {
+            Ok(())
+        };
+        comm.agree(written)?;
         self.outputs.retain(|r| r.file != file);
         self.outputs.push(OutputRecord { time, cycle, file });
-        crate::io::atomic_write(&dir.join("fields.xmf"), crate::io::xdmf(&self.outputs, cells, &names).as_bytes())?;
-        crate::io::atomic_write(&dir.join("history.csv"), crate::io::history_csv(&self.history).as_bytes())?;
-        crate::io::atomic_write(&dir.join("summary.json"), self.summary_json()?.as_bytes())?;
+        if root {
+            crate::io::atomic_write(&dir.join("fields.xmf"), crate::io::xdmf(&self.outputs, cells, &names).as_bytes())?;
+            crate::io::atomic_write(&dir.join("history.csv"), crate::io::history_csv(&self.history).as_bytes())?;
+            crate::io::atomic_write(&dir.join("summary.json"), summary.as_bytes())?;
+        }
         Ok(())
     }
 
@@ -1197,7 +1298,7 @@ impl Simulation {
         let s = self.running("summary")?;
         let pool = self.pool.as_ref().unwrap();
         let t = pool.install(|| s.totals());
-        let cells = s.grid.interior_cells();
+        let cells = s.global_grid.interior_cells();
         let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
         let total_kernel: f64 = s.timers.iter().sum();
         let shares: serde_json::Map<String, serde_json::Value> = crate::driver::KERNELS
@@ -1208,7 +1309,10 @@ impl Simulation {
         let v = serde_json::json!({
             "version": crate::VERSION,
             "cells": cells,
-            "grid": s.grid.cells,
+            "grid": s.global_grid.cells,
+            "ranks": self.comm.size(),
+            "decomposition": s.decomposition.dims,
+            "halo_bytes_sent_by_rank0": self.comm.halo_bytes(),
             "materials": self.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>(),
             "threads": pool.current_num_threads(),
             "cycles": s.cycle,
@@ -1219,7 +1323,7 @@ impl Simulation {
             "total_energy_J": t.total_energy(),
             "mass_relative_error": rel(t.mass, s.initial.mass),
             "energy_relative_error": rel(t.total_energy(), s.initial.total_energy()),
-            "energy_unbalanced_by_remap_J": s.energy_unbalanced,
+            "energy_unbalanced_by_remap_J": s.energy_unbalanced_total(),
             "kernel_time_share": shares,
         });
         let mut v = v;

@@ -50,7 +50,7 @@ fn plate_impact_shows_elastic_precursor_and_crush_front() {
     let speed = (p2 - p1) / (t2 - t1);
     let crush = (c2 - c1) / (t2 - t1);
     let s = sim.running("t").unwrap();
-    let de = (s.totals().total_energy() - e0 - s.energy_unbalanced) / e0;
+    let de = (s.totals().total_energy() - e0 - s.energy_unbalanced_total()) / e0;
     println!(
         "plate impact 500 m/s: precursor {speed:.1} m/s (c_L {c:.1}, error {:.2}%), amplitude {u_pre:.3} m/s (expected \
          {u_hel:.3}), crush front at u = 100 m/s {crush:.1} m/s, {} cycles, energy balance {de:.2e}",
@@ -93,7 +93,7 @@ fn spall_fails_the_concrete_at_one_flyer_thickness_from_the_rear_face() {
     let s = sim.running("t").unwrap();
     let t = s.totals();
     let mass = (t.mass - init.mass) / init.mass;
-    let de = (t.total_energy() - init.total_energy() - s.energy_unbalanced) / init.total_energy();
+    let de = (t.total_energy() - init.total_energy() - s.energy_unbalanced_total()) / init.total_energy();
     println!(
         "spall: failed cells {:?} at x = {:?} mm (expected 42 mm), pressure there {:?} Pa, {} cycles, mass {mass:.1e}, \
          energy balance {de:.2e} (remap unbalanced {:.2e} of the total)",
@@ -101,7 +101,7 @@ fn spall_fails_the_concrete_at_one_flyer_thickness_from_the_rear_face() {
         xs.iter().map(|v| (v * 1e4).round() / 10.0).collect::<Vec<_>>(),
         failed.iter().map(|&i| p[i]).collect::<Vec<_>>(),
         s.cycle,
-        s.energy_unbalanced / init.total_energy()
+        s.energy_unbalanced_total() / init.total_energy()
     );
     assert!((xm - 0.042).abs() < 1.5e-3, "spall plane at {xm}");
     assert!(failed.len() <= 4, "failure spread over {} cells", failed.len());
@@ -121,7 +121,7 @@ fn plate_impact_3d_runs_without_nan_and_conserves() {
     let s = sim.running("t").unwrap();
     let t = s.totals();
     let mass = (t.mass - init.mass) / init.mass;
-    let de = (t.total_energy() - init.total_energy() - s.energy_unbalanced) / init.total_energy();
+    let de = (t.total_energy() - init.total_energy() - s.energy_unbalanced_total()) / init.total_energy();
     // closed box, void margins: nothing reaches the outer faces in 20 us, so z momentum is
     // conserved up to the round-off of the node sums
     let dp = (t.momentum[2] - init.momentum[2]) / init.momentum[2];
@@ -130,7 +130,7 @@ fn plate_impact_3d_runs_without_nan_and_conserves() {
         "3D plate impact: {} cycles, mass {mass:.1e}, z momentum {dp:.1e}, energy balance {de:.1e} (remap unbalanced \
          {:.2e} of the total), max damage {dmax:.3}",
         s.cycle,
-        s.energy_unbalanced / init.total_energy()
+        s.energy_unbalanced_total() / init.total_energy()
     );
     assert!(mass.abs() < 1e-12);
     assert!(dp.abs() < 1e-9, "z momentum {dp}");

@@ -61,12 +61,12 @@ fn gas_ball_expanding_into_void() {
         sol.cycle,
         rel(m1, m0),
         rel(t.total_energy(), e0),
-        sol.energy_unbalanced / e0
+        sol.energy_unbalanced_total() / e0
     );
     assert!(rel(m1, m0).abs() <= 1e-12, "gas mass not conserved");
     // The unbalanced part is energy the remap created (counted); the rest is round-off.
     assert!(
-        (t.total_energy() - sol.energy_unbalanced - e0).abs() <= 1e-10 * e0,
+        (t.total_energy() - sol.energy_unbalanced_total() - e0).abs() <= 1e-10 * e0,
         "energy {} vs {}",
         t.total_energy(),
         e0

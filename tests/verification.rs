@@ -208,3 +208,14 @@ fn noh_64_stability_shock_radius_and_plateau() {
     assert!((r - 0.2).abs() <= 0.05 * 0.2, "shock radius {r}");
     assert!((mean - 64.0).abs() <= 0.2 * 64.0, "plateau density {mean}");
 }
+
+/// A point deposit (radius 0) goes into the one cell holding the centre: the corner cell of the
+/// Sedov octant, whose energy is then E / (rho V); no other cell gets any.
+#[test]
+fn point_deposit_lands_in_the_cell_holding_the_centre() {
+    let (sim, _) = scene_sim("scenes/verification/sedov.toml", 1, |s| s.replace("cells = 64", "cells = 8"));
+    let sie = field(&sim, "sie");
+    let v = (1.2f64 / 8.0).powi(3);
+    assert!((sie[0] - 0.106384 / v).abs() <= 1e-12 * sie[0], "corner cell sie {}", sie[0]);
+    assert!(sie[1..].iter().all(|&e| e == 0.0), "energy outside the corner cell");
+}

@@ -44,6 +44,10 @@ enum Cmd {
         /// checkpoint must come from the same grid and materials).
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
+        /// Boxes per axis of the MPI decomposition, e.g. 2x1x1 (default: the factorisation of
+        /// the rank count with the least internal face area). Only under `mpirun`.
+        #[arg(long, value_name = "PXxPYxPZ")]
+        decomposition: Option<String>,
     },
     /// Check a checkpoint file (framing, checksum, state) and print what it holds.
     CheckpointInfo {
@@ -139,8 +143,30 @@ fn main() -> ExitCode {
         log::set_max_level(log::LevelFilter::Warn);
     }
     let result = match cli.cmd {
-        Cmd::Run { scene, out, threads, quiet, cell, checkpoint_every, restart } => {
-            run(RunArgs { path: scene, out, threads, quiet, cell, checkpoint_every, restart })
+        Cmd::Run { scene, out, threads, quiet, cell, checkpoint_every, restart, decomposition } => {
+            // Under the `mpi` feature the runner is the host: it initialises MPI (serialized
+            // threading: the library calls MPI from its pool's driver thread) and finalises it
+            // when `universe` drops, after the simulation is gone.
+            #[cfg(feature = "mpi")]
+            let universe = mpi::initialize_with_threading(mpi::Threading::Serialized).map(|(u, _)| u);
+            #[cfg(feature = "mpi")]
+            let comm = match &universe {
+                Some(u) => {
+                    use mpi::raw::AsRaw;
+                    use mpi::topology::Communicator;
+                    // SAFETY: the world communicator of the MPI just initialised.
+                    unsafe { cel3d::comm::Comm::duplicate(u.world().as_raw()) }.map(|c| (c, u.world().size() as usize))
+                }
+                None => Err(CelError::new(cel3d::error::Status::ErrMpi, "MPI could not be initialised")),
+            };
+            #[cfg(not(feature = "mpi"))]
+            let comm: Result<(cel3d::comm::Comm, usize), CelError> = Ok((cel3d::comm::Comm::serial(), 1));
+            let r = comm.and_then(|(comm, _)| {
+                run(RunArgs { path: scene, out, threads, quiet, cell, checkpoint_every, restart, decomposition, comm })
+            });
+            #[cfg(feature = "mpi")]
+            drop(universe);
+            r
         }
         Cmd::Bench { quick, threads, out } => bench(quick, threads, &out),
         Cmd::CheckpointInfo { file } => checkpoint_info(&file),
@@ -339,6 +365,19 @@ struct RunArgs {
     cell: Option<f64>,
     checkpoint_every: Option<u64>,
     restart: Option<PathBuf>,
+    decomposition: Option<String>,
+    comm: cel3d::comm::Comm,
+}
+
+/// Parses `PXxPYxPZ`.
+fn parse_decomposition(s: &str) -> Result<[usize; 3], CelError> {
+    let v: Vec<usize> = s.split('x').map(|p| p.trim().parse::<usize>()).collect::<Result<_, _>>().map_err(|_| {
+        CelError::arg("decomposition", format!("expected boxes per axis as PXxPYxPZ (e.g. 2x1x1), got '{s}'"))
+    })?;
+    match v[..] {
+        [a, b, c] if a > 0 && b > 0 && c > 0 => Ok([a, b, c]),
+        _ => Err(CelError::arg("decomposition", format!("expected three positive counts PXxPYxPZ, got '{s}'"))),
+    }
 }
 
 /// Replaces the scene's freshly described simulation by the checkpointed one, after checking
@@ -366,7 +405,7 @@ fn restart_from(
 }
 
 fn run(args: RunArgs) -> Result<(), CelError> {
-    let RunArgs { path, out, threads, quiet, cell, checkpoint_every, restart } = args;
+    let RunArgs { path, out, threads, quiet, cell, checkpoint_every, restart, decomposition, comm } = args;
     if checkpoint_every == Some(0) {
         return Err(CelError::arg("checkpoint-every", "must be at least 1 cycle"));
     }
@@ -374,25 +413,41 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     if let Some(t) = threads {
         sim.threads = t;
     }
+    let ranks = comm.size();
+    // rank 0 speaks for the run; the others only report their own errors
+    let root = comm.is_root();
+    let quiet = quiet || !root;
+    sim.set_communicator(comm)?;
+    if let Some(d) = &decomposition {
+        sim.decomposition = Some(parse_decomposition(d)?);
+    }
+    if ranks > 1 && (restart.is_some() || checkpoint_every.is_some()) {
+        return Err(CelError::new(
+            cel3d::error::Status::ErrMpi,
+            "checkpoints of a run on more than one rank are not supported yet (run on one rank to checkpoint)",
+        ));
+    }
     let dir = out.unwrap_or(spec.output_dir.clone());
     let cells = sim.cells()?;
     let ncell: usize = cells.iter().product();
     let mem = ncell as f64 * cel3d::fields::bytes_per_cell(&sim.materials) as f64 / (1 << 20) as f64;
-    eprintln!(
-        "cel3d {} | scene {} ({}) | {}x{}x{} = {} cells | materials: {} | threads {} | ranks 1 | fields ~{:.0} MiB | output {}",
-        cel3d::VERSION,
-        path.display(),
-        spec.title,
-        cells[0],
-        cells[1],
-        cells[2],
-        ncell,
-        sim.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "),
-        cel3d::sim::resolve_threads(sim.threads),
-        mem,
-        dir.display()
-    );
-    if dir.is_dir() {
+    if root {
+        eprintln!(
+            "cel3d {} | scene {} ({}) | {}x{}x{} = {} cells | materials: {} | threads {} | ranks {ranks} | fields ~{:.0} MiB | output {}",
+            cel3d::VERSION,
+            path.display(),
+            spec.title,
+            cells[0],
+            cells[1],
+            cells[2],
+            ncell,
+            sim.materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", "),
+            cel3d::sim::resolve_threads(sim.threads),
+            mem,
+            dir.display()
+        );
+    }
+    if root && dir.is_dir() {
         let n = cel3d::io::remove_stale_temporaries(&dir);
         if n > 0 {
             eprintln!("removed {n} temporary file(s) left in {} by an interrupted run", dir.display());
@@ -477,6 +532,9 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     let s = sim.running("run")?;
     let pool = sim.pool.as_ref().unwrap();
     let t = pool.install(|| s.totals());
+    if !root {
+        return Ok(());
+    }
     let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
     eprintln!(
         "done: t = {:.6e} s, {} cycles, {:.2} s wall, {:.3e} cell-updates/s | mass error {:.2e} | energy error {:.2e} | output in {}",
@@ -503,6 +561,17 @@ fn run(args: RunArgs) -> Result<(), CelError> {
                 let p0 = pc.share * pc.body.geometry.mass * cel3d::projectile::dot(pc.body.initial.velocity, f.dir);
                 cel3d::projectile::dot([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir) / p0
             }
+        );
+    }
+    if ranks > 1 {
+        let b = sim.comm.halo_bytes() as f64;
+        eprintln!(
+            "halo exchange: {:.1} MB sent by rank 0 ({:.1} kB per cycle), boxes {}x{}x{}",
+            b / 1e6,
+            b / 1e3 / (s.cycle.max(1) as f64),
+            s.decomposition.dims[0],
+            s.decomposition.dims[1],
+            s.decomposition.dims[2]
         );
     }
     let total: f64 = s.timers.iter().sum();

@@ -11,7 +11,8 @@ use crate::error::{CelError, Status};
 /// cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
 /// "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>",
 /// "material_pressure/<material>" (multi-material scenes), "plastic_strain", "material_plastic_strain/<material>"
-/// (materials with strength), "damage", "material_damage/<material>" (HJC).
+/// (materials with strength), "damage", "material_damage/<material>" (HJC). On a handle from
+/// `cel_sim_create_mpi`, after initialisation, the shape is this rank's box (`cel_sim_local_box`).
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_char, shape: *mut i64) -> i32 {
     guard("cel_field_shape", sim as *mut cel_sim, |s| {
@@ -20,7 +21,10 @@ pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_cha
         if !s.field_names().iter().any(|f| f == n) {
             return Err(CelError::unknown_among("field", n, &s.field_names().join(", ")));
         }
-        let c = s.cells()?;
+        let c = match s.solver.as_ref() {
+            Some(solver) => solver.grid.cells,
+            None => s.cells()?,
+        };
         // SAFETY: checked non-NULL; the header says shape holds 3 int64_t.
         let out = unsafe { std::slice::from_raw_parts_mut(shape, 3) };
         for d in 0..3 {
@@ -31,7 +35,8 @@ pub unsafe extern "C" fn cel_field_shape(sim: *const cel_sim, name: *const c_cha
 }
 
 /// Copies cell field `name` into `buffer`, which holds `len` doubles; `len` must equal
-/// nx*ny*nz. The buffer stays the caller's. Running state only.
+/// nx*ny*nz of `cel_field_shape` (under MPI: this rank's box). The buffer stays the caller's.
+/// Running state only.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_field_read(sim: *const cel_sim, name: *const c_char, buffer: *mut f64, len: i64) -> i32 {
     guard("cel_field_read", sim as *mut cel_sim, |s| {

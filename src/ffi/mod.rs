@@ -14,6 +14,7 @@ use crate::sim::Simulation;
 pub mod describe;
 pub mod field;
 pub mod log;
+pub mod mpi;
 pub mod projectile;
 pub mod sim;
 pub mod verify;
@@ -57,6 +58,8 @@ pub const CEL_ERR_SCENE: i32 = -11;
 pub const CEL_ERR_MEMORY: i32 = -12;
 /// The run was stopped by the progress callback.
 pub const CEL_ERR_CANCELLED: i32 = -13;
+/// An MPI call failed, or MPI is not initialised, or the library was built without MPI.
+pub const CEL_ERR_MPI: i32 = -14;
 /// Warning: the requested time was already reached (nothing done).
 pub const CEL_WARN_END_TIME: i32 = 1;
 
@@ -243,6 +246,7 @@ mod tests {
             (CEL_ERR_SCENE, Status::ErrScene),
             (CEL_ERR_MEMORY, Status::ErrMemory),
             (CEL_ERR_CANCELLED, Status::ErrCancelled),
+            (CEL_ERR_MPI, Status::ErrMpi),
             (CEL_WARN_END_TIME, Status::WarnEndTime),
         ];
         assert_eq!(consts.len(), Status::ALL.len(), "every status needs a CEL_ constant");

@@ -33,16 +33,25 @@ pub unsafe extern "C" fn cel_sim_create(config: *const cel_config, out_sim: *mut
         out_ptr("out_sim", out_sim)?;
         // SAFETY: checked non-NULL.
         unsafe { *out_sim = std::ptr::null_mut() };
-        let mut sim = Simulation::new();
         // SAFETY: the caller's config or NULL.
-        let c = unsafe { read_config(config) }?;
-        sim.threads = c.threads as usize;
-        sim.memory_limit = c.memory_limit_bytes as usize;
-        let h = Box::new(cel_sim { inner: sim, last_error: CString::default() });
+        let h = unsafe { new_handle(config) }?;
         // SAFETY: checked non-NULL.
         unsafe { *out_sim = Box::into_raw(h) };
         Ok(CEL_OK)
     })
+}
+
+/// A new describing handle with the caller's config (NULL = defaults).
+///
+/// # Safety
+/// `config` is NULL or points to the caller's `cel_config` prefix of `struct_size` bytes.
+pub(crate) unsafe fn new_handle(config: *const cel_config) -> crate::error::Result<Box<cel_sim>> {
+    let mut sim = Simulation::new();
+    // SAFETY: per the contract.
+    let c = unsafe { read_config(config) }?;
+    sim.threads = c.threads as usize;
+    sim.memory_limit = c.memory_limit_bytes as usize;
+    Ok(Box::new(cel_sim { inner: sim, last_error: CString::default() }))
 }
 
 /// Reads the caller's prefix of a `cel_config` (NULL = defaults), validated.

@@ -11,7 +11,7 @@ use super::advec_cell::van_leer;
 use crate::fields::MaterialFields;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::{GHOST, Grid};
-use crate::par::{Out, for_planes, plane_sums};
+use crate::par::{Out, for_planes};
 
 /// Node range along axis `ax`: interior nodes, widened by `lo`/`hi` along `dir`.
 fn range(grid: &Grid, ax: usize, dir: usize, lo: usize, hi: usize) -> std::ops::Range<usize> {
@@ -200,7 +200,7 @@ pub fn kinetic_energy_fix(
     cell_mass: &[f64],
     mass_post: &[f64],
     ke_defect: &[f64],
-) -> f64 {
+) -> crate::exact::ExactSum {
     let mut outs: Vec<Option<Out>> = Vec::new();
     let mut mats_vf: Vec<&[f64]> = Vec::new();
     for mf in mats.iter_mut() {
@@ -211,8 +211,8 @@ pub fn kinetic_energy_fix(
         outs.push(Out::opt(sie));
     }
     let ns = grid.nstride();
-    let unbalanced = plane_sums::<1, _>(grid.irange(2), |k| {
-        let mut excess = 0.0;
+    let [unbalanced] = crate::par::plane_exact_sums::<1, _>(grid.irange(2), |k, acc| {
+        let excess = &mut acc[0];
         super::interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let mc = cell_mass[c];
@@ -234,7 +234,7 @@ pub fn kinetic_energy_fix(
             let matter: f64 = mats_vf.iter().map(|v| if v.is_empty() { 1.0 } else { v[c] }).sum();
             if matter < crate::materials::VF_DUST {
                 // dust only: its share is not returned, so the total falls by it
-                excess -= e;
+                excess.add(-e);
                 return;
             }
             let de = e / mc;
@@ -244,12 +244,11 @@ pub fn kinetic_energy_fix(
                 emin = emin.min(o.get(c));
             }
             let applied = de.max(-emin.max(0.0));
-            excess += (applied - de) * mc;
+            excess.add((applied - de) * mc);
             for o in outs.iter().flatten() {
                 o.set(c, o.get(c) + applied);
             }
         });
-        [excess]
     });
-    unbalanced[0]
+    unbalanced
 }

@@ -19,6 +19,7 @@
 //!   exchange is the constraint's alone): it is counted and reported as the coupling's energy
 //!   gap.
 
+use crate::exact::ExactSum;
 use crate::fields::MaterialFields;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::{GHOST, Grid};
@@ -45,6 +46,19 @@ pub fn block(grid: &Grid, p: &Projectile) -> [std::ops::Range<usize>; 3] {
         r[d] = s.start.saturating_sub(1).max(first)..(s.end + 1).min(last);
     }
     r
+}
+
+/// The block widened into the ghost layers across internal faces (the neighbouring boxes'
+/// cells, which the hourglass control reads around the box's own nodes): the occupancy is
+/// computed there from the exact geometry, so it equals the neighbour's. A single box: `blk`.
+pub fn occupancy_block(grid: &Grid, blk: &[std::ops::Range<usize>; 3]) -> [std::ops::Range<usize>; 3] {
+    std::array::from_fn(|d| {
+        let (lo, hi) = (GHOST, GHOST + grid.cells[d]);
+        let dom = grid.domain_cells(d);
+        let start = if blk[d].start == lo { dom.start } else { blk[d].start };
+        let end = if blk[d].end == hi { dom.end } else { blk[d].end };
+        if blk[d].is_empty() { blk[d].clone() } else { start..end }
+    })
 }
 
 /// Writes the projectile's volume fraction into `fraction` over `now` (the block around the
@@ -124,6 +138,22 @@ pub struct Exchange {
     pub nodes: usize,
 }
 
+/// Exact sums of a box's share of the exchange (its own nodes only), in the order impulse x,
+/// y, z, angular impulse x, y, z, dissipated energy; the driver adds the ranks' sums.
+pub type ExchangeSums = [ExactSum; 7];
+
+impl Exchange {
+    /// The exchange from the (rank-summed) sums and node count.
+    pub fn from_sums(s: &ExchangeSums, nodes: usize) -> Exchange {
+        Exchange {
+            impulse: [s[0].value(), s[1].value(), s[2].value()],
+            angular: [s[3].value(), s[4].value(), s[5].value()],
+            dissipated: s[6].value(),
+            nodes,
+        }
+    }
+}
+
 /// Which low faces are symmetry planes that contain the projectile's axis (mirror images).
 pub fn mirrors(grid: &Grid, bc: &Boundaries, p: &Projectile) -> [bool; 3] {
     let mut m = [false; 3];
@@ -138,8 +168,10 @@ pub fn mirrors(grid: &Grid, bc: &Boundaries, p: &Projectile) -> [bool; 3] {
 }
 
 /// Applies the contact constraint to the end-of-Lagrange node velocities `vel1` around the
-/// projectile; returns the exchange (impulses to apply to the projectile, already summed over
-/// the mirror images of the symmetry planes in `mirror`).
+/// projectile; returns this box's share of the exchange (impulses to apply to the projectile,
+/// already summed over the mirror images of the symmetry planes in `mirror`; nodes on a face
+/// shared with a neighbouring box are constrained by both, counted by the owner) and the
+/// number of constrained nodes it owns.
 #[allow(clippy::too_many_arguments)]
 pub fn constrain(
     grid: &Grid,
@@ -151,9 +183,12 @@ pub fn constrain(
     vel0: &[Vec<f64>; 3],
     vel1: &mut [Vec<f64>; 3],
     mats: &mut [MaterialFields],
-) -> Exchange {
-    let mut ex = Exchange::default();
-    let on_plane = |d: usize, i: usize| mirror[d] && i == GHOST;
+) -> (ExchangeSums, usize) {
+    let mut ex: ExchangeSums = std::array::from_fn(|_| ExactSum::new());
+    let mut nodes = 0;
+    // the mirror plane is the domain's low face: in this box only if the box starts there
+    let on_plane = |d: usize, i: usize| mirror[d] && grid.offset[d] == 0 && i == GHOST;
+    let owned = [grid.owned_nodes(0), grid.owned_nodes(1), grid.owned_nodes(2)];
     // nodes of the block (node index i spans cells i-1 and i)
     for k in blk[2].start..=blk[2].end {
         for j in blk[1].start..=blk[1].end {
@@ -171,6 +206,8 @@ pub fn constrain(
                     continue;
                 }
                 let n = grid.n(i, j, k);
+                let mine = owned[0].contains(&i) && owned[1].contains(&j) && owned[2].contains(&k);
+                let plane = [on_plane(0, i), on_plane(1, j), on_plane(2, k)];
                 let mass = super::node_mass(grid, density, i, j, k);
                 let vp = p.point_velocity(x);
                 let u = [vel1[0][n], vel1[1][n], vel1[2][n]];
@@ -191,9 +228,11 @@ pub fn constrain(
                         // the dust's momentum change still goes to the body, its kinetic
                         // energy relative to the body into the cells
                         let du = [vp[0] - u[0], vp[1] - u[1], vp[2] - u[2]];
-                        let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
                         let lost = 0.5 * mass * dot(du, du) + 0.5 * mass * dot(accel, du);
-                        ex.dissipated += share * lost;
+                        if mine {
+                            let share = exchange(&mut ex, p, x, mass, du, mirror, plane);
+                            ex[6].add(share * lost);
+                        }
                         deposit(grid, mats, i, j, k, lost / mass);
                     }
                     for d in 0..3 {
@@ -232,31 +271,33 @@ pub fn constrain(
                 for d in 0..3 {
                     vel1[d][n] = u1[d];
                 }
-                let share = exchange(&mut ex, p, x, mass, du, mirror, [i, j, k]);
-                ex.nodes += 1;
                 // kinetic energy removed (node frame of the body): 1/2 m |du|^2 + m du . w, and
                 // the time-centring term
                 let lost = -(0.5 * mass * dot(du, du) + mass * dot(du, w)) + 0.5 * mass * dot(accel, du);
-                ex.dissipated += share * lost;
+                if mine {
+                    let share = exchange(&mut ex, p, x, mass, du, mirror, plane);
+                    nodes += 1;
+                    ex[6].add(share * lost);
+                }
                 deposit(grid, mats, i, j, k, lost / mass);
             }
         }
     }
-    ex
+    (ex, nodes)
 }
 
 /// Adds the impulse `mass du` given to a node at `x` (and its mirror images) to the body's
 /// exchange with the opposite sign; returns the node's share of its physical node (1/2 per
-/// mirror plane it lies on), for the energy bookkeeping.
+/// mirror plane it lies on, `on_plane`), for the energy bookkeeping.
 #[allow(clippy::too_many_arguments)]
 fn exchange(
-    ex: &mut Exchange,
+    ex: &mut ExchangeSums,
     p: &Projectile,
     x: [f64; 3],
     mass: f64,
     du: [f64; 3],
     mirror: [bool; 3],
-    ijk: [usize; 3],
+    on_plane: [bool; 3],
 ) -> f64 {
     let jn = [mass * du[0], mass * du[1], mass * du[2]];
     let r = [x[0] - p.state.centre[0], x[1] - p.state.centre[1], x[2] - p.state.centre[2]];
@@ -267,7 +308,7 @@ fn exchange(
         if !mirror[d] {
             continue;
         }
-        if ijk[d] == GHOST {
+        if on_plane[d] {
             // on the plane: its own image; no normal impulse, only rotation about the normal
             share *= 0.5;
         } else {
@@ -281,8 +322,10 @@ fn exchange(
             }
         }
     }
-    ex.impulse = add(ex.impulse, imp, -1.0);
-    ex.angular = add(ex.angular, ang, -1.0);
+    for d in 0..3 {
+        ex[d].add(-imp[d]);
+        ex[3 + d].add(-ang[d]);
+    }
     share
 }
 
@@ -312,8 +355,9 @@ fn deposit(grid: &Grid, mats: &mut [MaterialFields], i: usize, j: usize, k: usiz
 
 /// Keeps the target out of the projectile: in every cell of the block whose void fraction is
 /// below the projectile's fraction, the target materials are compressed into the rest of the
-/// cell (at most to half their volume per call). Returns (volume of target displaced,
-/// volume of target left inside the projectile's volume), m^3 over the domain.
+/// cell (at most to half their volume per call). Returns this box's exact sums of the volume of
+/// target displaced, the volume of target left inside the projectile's volume (m^3) and the
+/// compression work (J).
 pub fn exclude(
     grid: &Grid,
     blk: &[std::ops::Range<usize>; 3],
@@ -321,7 +365,7 @@ pub fn exclude(
     void: usize,
     models: &[crate::materials::Model],
     mats: &mut [MaterialFields],
-) -> (f64, f64, f64) {
+) -> [ExactSum; 3] {
     let mut vfs = Vec::new();
     let mut dens = Vec::new();
     let mut sies = Vec::new();
@@ -333,8 +377,7 @@ pub fn exclude(
         sies.push(Out::opt(sie));
         hists.push(crate::fields::history_slices(extra));
     }
-    let sums = crate::par::plane_sums::<3, _>(blk[2].clone(), |k| {
-        let (mut moved, mut left, mut work) = (0.0, 0.0, 0.0);
+    crate::par::plane_exact_sums::<3, _>(blk[2].clone(), |k, acc| {
         for j in blk[1].clone() {
             for i in blk[0].clone() {
                 let c = grid.c(i, j, k);
@@ -378,7 +421,7 @@ pub fn exclude(
                             let mass = rho * f * v;
                             let w = 0.5 * (p0 + p1) * dv;
                             e_o.set(c, e + w / mass);
-                            work += w;
+                            acc[2].add(w);
                             vfs[m].set(c, f * scale);
                             d.set(c, rho / scale);
                         }
@@ -386,13 +429,11 @@ pub fn exclude(
                 }
                 let new_target = target * scale;
                 vfs[void].set(c, 1.0 - new_target);
-                moved += (target - new_target) * v;
-                left += (new_target - want).max(0.0) * v;
+                acc[0].add((target - new_target) * v);
+                acc[1].add((new_target - want).max(0.0) * v);
             }
         }
-        [moved, left, work]
-    });
-    (sums[0], sums[1], sums[2])
+    })
 }
 
 /// At initialisation: the projectile's volume becomes void, removing whatever target material
@@ -427,34 +468,56 @@ pub fn carve(
 
 /// Distances along the ray `origin + s dir` (s >= 0) to where the non-void fraction first
 /// exceeds 1/2 (the target face) and then falls below 1/2 again (the rear face), sampled every
-/// quarter of the smallest cell; infinite where not found.
-pub fn faces_along(grid: &Grid, mats: &[MaterialFields], void: usize, origin: [f64; 3], dir: [f64; 3]) -> (f64, f64) {
+/// quarter of the smallest cell of the domain `global`; infinite where not found. Each box
+/// samples the points in its own cells (`grid`); the ranks combine the samples (`comm`).
+pub fn faces_along(
+    grid: &Grid,
+    global: &Grid,
+    mats: &[MaterialFields],
+    void: usize,
+    origin: [f64; 3],
+    dir: [f64; 3],
+    comm: &crate::comm::Comm,
+) -> (f64, f64) {
     let hmin = (0..3)
-        .map(|d| grid.width[d][GHOST..GHOST + grid.cells[d]].iter().cloned().fold(f64::INFINITY, f64::min))
+        .map(|d| global.width[d][GHOST..GHOST + global.cells[d]].iter().cloned().fold(f64::INFINITY, f64::min))
         .fold(f64::INFINITY, f64::min);
-    let lo: Vec<f64> = (0..3).map(|d| grid.nodes[d][GHOST]).collect();
-    let hi: Vec<f64> = (0..3).map(|d| grid.nodes[d][GHOST + grid.cells[d]]).collect();
+    let lo: Vec<f64> = (0..3).map(|d| global.nodes[d][GHOST]).collect();
+    let hi: Vec<f64> = (0..3).map(|d| global.nodes[d][GHOST + global.cells[d]]).collect();
     let step = 0.25 * hmin;
-    let (mut face, mut rear) = (f64::INFINITY, f64::INFINITY);
+    // solid fraction at each sample this box holds, -1 where another box holds it
+    let mut solid = Vec::new();
     let mut s = 0.0;
     loop {
         let x = add(origin, dir, s);
         if (0..3).any(|d| x[d] < lo[d] - 1e-12 || x[d] > hi[d] + 1e-12) {
             break;
         }
-        let idx: Vec<usize> =
-            (0..3).map(|d| cell_span(grid, d, x[d], x[d]).start.min(GHOST + grid.cells[d] - 1)).collect();
-        let c = grid.c(idx[0], idx[1], idx[2]);
-        let solid = 1.0 - mats[void].vf_at(c);
+        let local: Vec<Option<usize>> = (0..3)
+            .map(|d| {
+                let gi = cell_span(global, d, x[d], x[d]).start.min(GHOST + global.cells[d] - 1) - GHOST;
+                let li = gi.checked_sub(grid.offset[d])?;
+                (li < grid.cells[d]).then_some(li + GHOST)
+            })
+            .collect();
+        solid.push(match local[..] {
+            [Some(i), Some(j), Some(k)] => 1.0 - mats[void].vf_at(grid.c(i, j, k)),
+            _ => -1.0,
+        });
+        s += step;
+    }
+    comm.max_each(&mut solid);
+    let (mut face, mut rear) = (f64::INFINITY, f64::INFINITY);
+    for (n, &v) in solid.iter().enumerate() {
+        let s = n as f64 * step;
         if face.is_infinite() {
-            if solid > 0.5 {
+            if v > 0.5 {
                 face = s;
             }
-        } else if solid < 0.5 {
+        } else if v < 0.5 {
             rear = s;
             break;
         }
-        s += step;
     }
     (face, rear)
 }

@@ -76,18 +76,86 @@ pub fn odd2(a: usize, b: usize) -> [bool; 3] {
     p
 }
 
+/// Where a box's ghost layers come from: the physical boundary kinds on the domain's faces, the
+/// neighbouring ranks' boxes across internal faces (`kernels` see an internal face as `outflow`,
+/// which applies no wall condition; its ghosts are then overwritten by the exchange).
+#[derive(Clone, Debug)]
+pub struct Edges {
+    /// Boundary kind per face as the kernels see it.
+    pub bc: Boundaries,
+    /// Rank across each face (None on a face of the domain).
+    pub neighbours: [[Option<usize>; 2]; 3],
+    /// The communicator of the exchange.
+    pub comm: std::sync::Arc<crate::comm::Comm>,
+}
+
+impl Edges {
+    /// A box that is the whole domain.
+    pub fn serial(bc: Boundaries) -> Edges {
+        Edges { bc, neighbours: [[None; 2]; 3], comm: std::sync::Arc::new(crate::comm::Comm::serial()) }
+    }
+    /// True when some face is internal.
+    pub fn decomposed(&self) -> bool {
+        self.neighbours.iter().flatten().any(Option::is_some)
+    }
+}
+
+/// Refreshes the ghosts of `a` on every face: the boundary condition on the domain's faces, the
+/// halo exchange on internal ones, axis after axis (so corners and edges are filled as in a
+/// single box).
+pub fn refresh(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], edges: &Edges) {
+    if !edges.decomposed() {
+        fill(grid, a, loc, odd, &edges.bc);
+        return;
+    }
+    if a.is_empty() {
+        return;
+    }
+    for ax in 0..3 {
+        let physical = [edges.neighbours[ax][0].is_none(), edges.neighbours[ax][1].is_none()];
+        fill_axis(grid, a, loc, odd, &edges.bc, ax, physical);
+        if !(physical[0] && physical[1]) {
+            edges.comm.exchange(grid, &edges.neighbours, a, loc, ax);
+        }
+    }
+}
+
+/// Fills the ghosts of `a` across internal faces only, leaving the domain's faces as they are:
+/// for arrays a kernel computes on the box's own faces whose ghosts the single-box solver never
+/// sets (the volume fluxes: the remap reads the donor volumes of ghost cells).
+pub fn exchange(grid: &Grid, a: &mut [f64], loc: [Loc; 3], edges: &Edges) {
+    if !edges.decomposed() || a.is_empty() {
+        return;
+    }
+    for ax in 0..3 {
+        if edges.neighbours[ax].iter().any(Option::is_some) {
+            edges.comm.exchange(grid, &edges.neighbours, a, loc, ax);
+        }
+    }
+}
+
 /// Refreshes the ghosts of `a`. `odd[d]`: the quantity changes sign on reflection across a
 /// symmetry plane normal to axis d (see [`odd`], [`odd2`]). Node and face arrays use node strides.
 pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boundaries) {
     if a.is_empty() {
         return;
     }
-    let node_layout = loc.contains(&Loc::Node);
-    let (dims, stride) = if node_layout { (grid.ndim(), grid.nstride()) } else { (grid.cdim(), grid.cstride()) };
-    let g = GHOST;
     // Axes one after another (later axes then copy the ghosts of earlier ones: corners are
     // filled); within an axis the rows are independent and run in parallel.
     for ax in 0..3 {
+        fill_axis(grid, a, loc, odd, bc, ax, [true, true]);
+    }
+}
+
+/// The boundary condition along axis `ax` on the sides flagged in `sides`.
+fn fill_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boundaries, ax: usize, sides: [bool; 2]) {
+    let node_layout = loc.contains(&Loc::Node);
+    let (dims, stride) = if node_layout { (grid.ndim(), grid.nstride()) } else { (grid.cdim(), grid.cstride()) };
+    let g = GHOST;
+    if !(sides[0] || sides[1]) {
+        return;
+    }
+    {
         let n = grid.cells[ax];
         let (o1, o2) = match ax {
             0 => (1, 2),
@@ -97,8 +165,9 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boun
         let odd = odd[ax];
         // (ghost index, source index, negate) for both sides
         let mut pairs = [(0usize, 0usize, false); 2 * GHOST];
+        let mut used = 0;
         let mut zero = [None; 2];
-        for side in 0..2 {
+        for side in (0..2).filter(|&s| sides[s]) {
             let kind = bc[ax][side];
             let flip = odd && kind == BoundaryKind::Symmetry;
             for s in 0..g {
@@ -112,7 +181,8 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boun
                     (Loc::Node, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
                     (Loc::Node, _, BoundaryKind::Outflow) => (g + n + 1 + s, g + n),
                 };
-                pairs[side * g + s] = (dst, src, flip);
+                pairs[used] = (dst, src, flip);
+                used += 1;
             }
             if flip && loc[ax] == Loc::Node {
                 zero[side] = Some(if side == 0 { g } else { g + n });
@@ -122,7 +192,7 @@ pub fn fill(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Boun
         for_planes(0..dims[o2], |b| {
             for a1 in 0..dims[o1] {
                 let base = a1 * stride[o1] + b * stride[o2];
-                for &(dst, src, flip) in &pairs {
+                for &(dst, src, flip) in &pairs[..used] {
                     let v = out.get(base + src * stride[ax]);
                     out.set(base + dst * stride[ax], if flip { -v } else { v });
                 }

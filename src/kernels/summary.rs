@@ -2,9 +2,10 @@
 //! energy of the interior, summed per plane in a fixed order so the figures are reproducible.
 
 use super::interior_plane;
+use crate::exact::ExactSum;
 use crate::fields::MaterialFields;
 use crate::mesh::Grid;
-use crate::par::plane_sums;
+use crate::par::plane_exact_sums;
 
 /// Conserved totals of the interior.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -36,11 +37,13 @@ impl Totals {
     }
 }
 
-/// Sums the totals. Node masses count only the interior cells around each node, so a node on a
-/// boundary carries the part of its control volume that lies inside the domain.
-pub fn totals(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> Totals {
-    let cell = plane_sums::<2, _>(grid.irange(2), |k| {
-        let (mut m, mut ie) = (0.0, 0.0);
+/// Sums the totals of this box, exactly (so that the ranks' sums add to the single-box sum
+/// bit for bit; [`Totals::from_sums`] rounds them). Cells count once, in the box that holds
+/// them; nodes count once, in the box that owns them (`Grid::owned_nodes`), and a node's mass
+/// is 1/8 of each cell around it that lies inside the domain, so a node on a boundary carries
+/// the part of its control volume that lies inside.
+pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [ExactSum; 6] {
+    let mut cell = plane_exact_sums::<2, _>(grid.irange(2), |k, acc| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             let v = grid.volume(i, j, k);
@@ -49,24 +52,22 @@ pub fn totals(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> Tota
                     continue;
                 }
                 let mass = mf.vf_at(c) * mf.density[c] * v;
-                m += mass;
-                ie += mass * mf.sie[c];
+                acc[0].add(mass);
+                acc[1].add(mass * mf.sie[c]);
             }
         });
-        [m, ie]
     });
-    let g = crate::mesh::GHOST;
-    let inside = |d: usize, i: usize| i >= g && i < g + grid.cells[d];
-    let node = plane_sums::<4, _>(grid.nrange(2), |k| {
-        let mut s = [0.0; 4];
-        for j in grid.nrange(1) {
-            for i in grid.nrange(0) {
+    let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+    let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
+    let node = plane_exact_sums::<4, _>(owned[2].clone(), |k, acc| {
+        for j in owned[1].clone() {
+            for i in owned[0].clone() {
                 let mut m = 0.0;
                 for dk in 0..2 {
                     for dj in 0..2 {
                         for di in 0..2 {
                             let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
-                            if inside(0, ci) && inside(1, cj) && inside(2, ck) {
+                            if inside[0].contains(&ci) && inside[1].contains(&cj) && inside[2].contains(&ck) {
                                 let c = grid.c(ci, cj, ck);
                                 let v = grid.volume(ci, cj, ck);
                                 for mf in mats {
@@ -81,19 +82,32 @@ pub fn totals(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> Tota
                 m *= 0.125;
                 let n = grid.n(i, j, k);
                 let u = [vel[0][n], vel[1][n], vel[2][n]];
-                s[0] += m * u[0];
-                s[1] += m * u[1];
-                s[2] += m * u[2];
-                s[3] += 0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+                acc[0].add(m * u[0]);
+                acc[1].add(m * u[1]);
+                acc[2].add(m * u[2]);
+                acc[3].add(0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
             }
         }
-        s
     });
-    Totals {
-        mass: cell[0],
-        momentum: [node[0], node[1], node[2]],
-        internal_energy: cell[1],
-        kinetic_energy: node[3],
-        ..Totals::default()
+    let [m, ie] = std::mem::take(&mut cell);
+    let [px, py, pz, ke] = node;
+    [m, ie, px, py, pz, ke]
+}
+
+impl Totals {
+    /// Totals from the (rank-summed) [`sums`].
+    pub fn from_sums(s: &[ExactSum; 6]) -> Totals {
+        Totals {
+            mass: s[0].value(),
+            momentum: [s[2].value(), s[3].value(), s[4].value()],
+            internal_energy: s[1].value(),
+            kinetic_energy: s[5].value(),
+            ..Totals::default()
+        }
     }
+}
+
+/// The totals of a single box (the whole domain).
+pub fn totals(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> Totals {
+    Totals::from_sums(&sums(grid, mats, vel))
 }

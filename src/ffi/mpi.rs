@@ -1,0 +1,116 @@
+//! `cel_sim_create_mpi` and the decomposition calls: a handle that runs on the ranks of the
+//! host's communicator. The header does not include `<mpi.h>`: the communicator crosses as its
+//! Fortran integer handle (`MPI_Comm_c2f(comm)` from C, the `INTEGER` of `use mpi`, or
+//! `comm%MPI_VAL` of `use mpi_f08`). The library duplicates it, frees only the duplicate at
+//! `cel_sim_destroy`, and never initialises or finalises MPI.
+
+use super::{CEL_OK, cel_sim, guard, guard_free, out_ptr};
+use crate::error::{CelError, Status};
+
+/// Creates a handle (as `cel_sim_create`) whose simulation is decomposed over the ranks of the
+/// communicator with Fortran handle `fortran_comm`. Every rank of the communicator must call
+/// this and then make the same calls in the same order (describe, initialise, step, write):
+/// steps, reductions and output are collective. MPI must be initialised by the host, with
+/// `MPI_THREAD_SERIALIZED` or more (a lower level is accepted with a warning). Without the
+/// `mpi` feature this returns `CEL_ERR_NOT_BUILT`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_create_mpi(
+    config: *const super::sim::cel_config,
+    fortran_comm: i32,
+    out_sim: *mut *mut cel_sim,
+) -> i32 {
+    guard_free("cel_sim_create_mpi", || {
+        out_ptr("out_sim", out_sim)?;
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = std::ptr::null_mut() };
+        #[cfg(feature = "mpi")]
+        {
+            if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
+                return Err(CelError::new(
+                    Status::ErrMpi,
+                    "cel_sim_create_mpi: MPI is not initialised (call MPI_Init_thread first)",
+                ));
+            }
+            // SAFETY: rsmpi's C shim around MPI_Comm_f2c; an invalid handle gives MPI_COMM_NULL
+            // or an MPI error, caught by MPI_Comm_dup below.
+            let raw = unsafe { mpi::ffi::RSMPI_Comm_f2c(fortran_comm as mpi::ffi::MPI_Fint) };
+            // SAFETY: reading MPI's null-handle constant.
+            if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
+                return Err(CelError::arg("fortran_comm", "is MPI_COMM_NULL"));
+            }
+            // SAFETY: a communicator handle of the host, which stays valid during the call.
+            let comm = unsafe { crate::comm::Comm::duplicate(raw) }?;
+            // SAFETY: the caller's config or NULL.
+            let mut h = unsafe { super::sim::new_handle(config) }?;
+            h.inner.set_communicator(comm)?;
+            // SAFETY: checked non-NULL.
+            unsafe { *out_sim = Box::into_raw(h) };
+            Ok(CEL_OK)
+        }
+        #[cfg(not(feature = "mpi"))]
+        {
+            let _ = (config, fortran_comm);
+            Err(CelError::new(
+                Status::ErrNotBuilt,
+                "cel_sim_create_mpi: this library was built without the 'mpi' feature",
+            ))
+        }
+    })
+}
+
+/// Sets the boxes per axis of the decomposition (before `cel_sim_initialize`); their product
+/// must equal the rank count, and every box needs at least 4 cells per axis. 0, 0, 0 restores
+/// the automatic choice (the factorisation with the least internal face area).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_set_decomposition(sim: *mut cel_sim, px: i32, py: i32, pz: i32) -> i32 {
+    guard("cel_sim_set_decomposition", sim, |s| {
+        if s.phase != crate::sim::Phase::Describing {
+            return Err(CelError::state("cel_sim_set_decomposition: only allowed before cel_sim_initialize"));
+        }
+        s.decomposition = match (px, py, pz) {
+            (0, 0, 0) => None,
+            _ if px > 0 && py > 0 && pz > 0 => Some([px as usize, py as usize, pz as usize]),
+            _ => {
+                return Err(CelError::arg(
+                    "px, py, pz",
+                    format!("boxes per axis must all be positive (or all 0 for automatic), got {px}, {py}, {pz}"),
+                ));
+            }
+        };
+        Ok(CEL_OK)
+    })
+}
+
+/// This rank's box of the grid (after `cel_sim_initialize`): the global index of its first
+/// cell and its cell counts per axis (`offset[3]`, `cells[3]`), plus this rank and the rank
+/// count. `cel_field_read` and the views give this box (x fastest); a single-rank handle's box
+/// is the whole grid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_local_box(
+    sim: *mut cel_sim,
+    offset: *mut i64,
+    cells: *mut i64,
+    rank: *mut i32,
+    ranks: *mut i32,
+) -> i32 {
+    guard("cel_sim_local_box", sim, |s| {
+        out_ptr("offset", offset)?;
+        out_ptr("cells", cells)?;
+        out_ptr("rank", rank)?;
+        out_ptr("ranks", ranks)?;
+        let g = &s.running("cel_sim_local_box")?.grid;
+        for d in 0..3 {
+            // SAFETY: checked non-NULL; the caller passes arrays of 3.
+            unsafe {
+                *offset.add(d) = g.offset[d] as i64;
+                *cells.add(d) = g.cells[d] as i64;
+            }
+        }
+        // SAFETY: checked non-NULL.
+        unsafe {
+            *rank = s.comm.rank() as i32;
+            *ranks = s.comm.size() as i32;
+        }
+        Ok(CEL_OK)
+    })
+}

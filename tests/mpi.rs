@@ -1,0 +1,211 @@
+//! Issue 7 acceptance: the runner under `mpiexec` on 1, 2, 3 and 4 ranks (several box shapes)
+//! and with 1 and 2 threads per rank writes the same bytes: every HDF5 dataset, history.csv,
+//! and summary.json apart from its timing entries. Reduced cases of the Sedov octant, the Taylor
+//! bar and the coarsest Forrestal scene (projectile, HJC, hourglass control, graded mesh).
+//!
+//! Needs an MPI launcher: `MPIEXEC` (default `mpiexec`). Runs more ranks than this machine's 2
+//! cores; the library yields the core while it waits, so oversubscription costs little.
+#![cfg(all(feature = "mpi", feature = "hdf5"))]
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("cel3d_mpi_{}_{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A repository scene with text replacements (smaller grid, earlier end time).
+fn scene(dir: &Path, src: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut text = std::fs::read_to_string(root().join(src)).unwrap();
+    for (a, b) in edits {
+        assert!(text.contains(a), "{src} has no '{a}'");
+        text = text.replace(a, b);
+    }
+    let p = dir.join("scene.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// One run: `ranks` ranks of `threads` threads, optional decomposition, extra runner args.
+fn run(scene: &Path, out: &Path, ranks: usize, threads: usize, decomposition: Option<&str>, extra: &[&str]) {
+    let mpiexec = std::env::var("MPIEXEC").unwrap_or_else(|_| "mpiexec".into());
+    let mut cmd = Command::new(&mpiexec);
+    cmd.args(["-n", &ranks.to_string()])
+        .arg(env!("CARGO_BIN_EXE_cel3d"))
+        .arg("run")
+        .arg(scene)
+        .arg("--out")
+        .arg(out)
+        .args(["--threads", &threads.to_string(), "--quiet"])
+        .args(extra)
+        // Open MPI as root on a 2-core machine; MPICH ignores these
+        .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+        .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+        .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+    if let Some(d) = decomposition {
+        cmd.args(["--decomposition", d]);
+    }
+    let o = cmd.output().unwrap_or_else(|e| panic!("cannot start {mpiexec}: {e}"));
+    assert!(
+        o.status.success(),
+        "{ranks} ranks {decomposition:?}: {}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+/// Every dataset of an HDF5 file by path, as raw bytes, and the root attributes.
+fn datasets(file: &Path) -> Vec<(String, Vec<u8>)> {
+    fn walk(g: &hdf5::Group, path: &str, out: &mut Vec<(String, Vec<u8>)>) {
+        for name in g.member_names().unwrap() {
+            let p = format!("{path}/{name}");
+            if let Ok(sub) = g.group(&name) {
+                walk(&sub, &p, out);
+            } else {
+                let d = g.dataset(&name).unwrap();
+                let v: Vec<f64> = d.read_raw().unwrap();
+                out.push((p, v.iter().flat_map(|x| x.to_le_bytes()).collect()));
+            }
+        }
+    }
+    let f = hdf5::File::open(file).unwrap();
+    let mut out = Vec::new();
+    for a in ["time", "cycle"] {
+        let attr = f.attr(a).unwrap();
+        let bytes = if a == "time" {
+            attr.read_scalar::<f64>().unwrap().to_le_bytes().to_vec()
+        } else {
+            attr.read_scalar::<u64>().unwrap().to_le_bytes().to_vec()
+        };
+        out.push((format!("@{a}"), bytes));
+    }
+    walk(&f, "", &mut out);
+    out.sort();
+    out
+}
+
+/// summary.json without the entries that measure the run rather than its result.
+fn summary(dir: &Path) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    for k in [
+        "wall_seconds",
+        "cell_updates_per_second",
+        "kernel_time_share",
+        "threads",
+        "ranks",
+        "decomposition",
+        "halo_bytes_sent_by_rank0",
+    ] {
+        v.as_object_mut().unwrap().remove(k);
+    }
+    v
+}
+
+/// Asserts that two output directories hold the same results.
+fn same(a: &Path, b: &Path, what: &str) {
+    let files = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .filter(|n| n.ends_with(".h5"))
+            .collect();
+        v.sort();
+        v
+    };
+    let (fa, fb) = (files(a), files(b));
+    assert!(!fa.is_empty(), "{what}: no field files in {}", a.display());
+    assert_eq!(fa, fb, "{what}: field files");
+    for f in &fa {
+        let (da, db) = (datasets(&a.join(f)), datasets(&b.join(f)));
+        assert_eq!(da.len(), db.len(), "{what}: {f} dataset count");
+        for ((na, va), (nb, vb)) in da.iter().zip(&db) {
+            assert_eq!(na, nb, "{what}: {f}");
+            assert!(va == vb, "{what}: {f} {na} differs from the single-rank run");
+        }
+    }
+    let (ha, hb) = (
+        std::fs::read_to_string(a.join("history.csv")).unwrap(),
+        std::fs::read_to_string(b.join("history.csv")).unwrap(),
+    );
+    if ha != hb {
+        let line = ha.lines().zip(hb.lines()).position(|(x, y)| x != y);
+        panic!("{what}: history.csv differs from the single-rank run at line {line:?}");
+    }
+    assert_eq!(summary(a), summary(b), "{what}: summary.json");
+    let xa = std::fs::read_to_string(a.join("fields.xmf")).unwrap();
+    let xb = std::fs::read_to_string(b.join("fields.xmf")).unwrap();
+    assert_eq!(xa, xb, "{what}: fields.xmf");
+}
+
+/// Runs the single-rank reference and each variant `(ranks, threads, decomposition)`.
+fn compare(name: &str, scene_path: &Path, dir: &Path, extra: &[&str], variants: &[(usize, usize, Option<&str>)]) {
+    let reference = dir.join("np1");
+    run(scene_path, &reference, 1, 1, None, extra);
+    for &(ranks, threads, d) in variants {
+        let out = dir.join(format!("np{ranks}_t{threads}_{}", d.unwrap_or("auto")));
+        run(scene_path, &out, ranks, threads, d, extra);
+        same(&reference, &out, &format!("{name}, {ranks} ranks x {threads} threads, boxes {}", d.unwrap_or("auto")));
+    }
+}
+
+#[test]
+fn sedov_octant_is_bitwise_identical_on_1_to_4_ranks() {
+    let dir = scratch("sedov");
+    let s = scene(
+        &dir,
+        "scenes/verification/sedov.toml",
+        &[("cells = 64", "cells = 20"), ("end_time = 1.0", "end_time = 0.3")],
+    );
+    compare(
+        "sedov",
+        &s,
+        &dir,
+        &[],
+        &[(2, 1, None), (3, 1, None), (4, 1, None), (4, 1, Some("4x1x1")), (2, 2, Some("1x2x1"))],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn taylor_bar_is_bitwise_identical_for_every_split() {
+    let dir = scratch("taylor");
+    let s = scene(
+        &dir,
+        "scenes/validation/taylor_42crmo4.toml",
+        &[("end_time = 1.0e-4", "end_time = 4.0e-6"), ("every_time = 2.0e-5", "every_time = 2.0e-6")],
+    );
+    compare(
+        "taylor bar",
+        &s,
+        &dir,
+        &[],
+        &[(2, 1, Some("2x1x1")), (2, 1, Some("1x2x1")), (2, 1, Some("1x1x2")), (3, 1, None), (4, 1, Some("2x2x1"))],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn coarsest_forrestal_shot_is_bitwise_identical_on_1_to_4_ranks() {
+    let dir = scratch("forrestal");
+    let s = scene(
+        &dir,
+        "scenes/forrestal2003/v139.3.toml",
+        &[("end_time = 0.03", "end_time = 0.0012"), ("every_time = 5.0e-4", "every_time = 6.0e-4")],
+    );
+    compare(
+        "forrestal 139.3 m/s, 32 mm cells",
+        &s,
+        &dir,
+        &["--cell", "0.032"],
+        &[(2, 1, Some("1x1x2")), (2, 1, Some("2x1x1")), (3, 1, None), (4, 1, Some("2x2x1")), (2, 2, None)],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
