@@ -8,7 +8,7 @@ use cel3d::driver::KERNELS;
 use cel3d::scene;
 use std::path::Path;
 
-fn run(cells: usize, cycles: u64, threads: usize) -> (f64, [f64; 10]) {
+fn run(cells: usize, cycles: u64, threads: usize) -> (f64, [f64; cel3d::driver::KERNELS.len()]) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/verification/sedov.toml");
     let text = std::fs::read_to_string(&path).unwrap().replace("cells = 64", &format!("cells = {cells}"));
     let (mut sim, _) = scene::parse(&text, &path).unwrap();
@@ -30,7 +30,8 @@ fn main() {
     println!("Sedov octant {cells}^3 = {} cells, {cycles} cycles per run, median of 3 runs", cells * cells * cells);
     let mut base = 0.0;
     for threads in [1usize, 2] {
-        let mut runs: Vec<(f64, [f64; 10])> = (0..3).map(|_| run(cells, cycles, threads)).collect();
+        let mut runs: Vec<(f64, [f64; cel3d::driver::KERNELS.len()])> =
+            (0..3).map(|_| run(cells, cycles, threads)).collect();
         runs.sort_by(|a, b| a.0.total_cmp(&b.0));
         let (rate, timers) = runs[1];
         if threads == 1 {
