@@ -122,6 +122,14 @@ int main(void) {
       expect("create_mpi without MPI", st, want, cel_has_feature("mpi") ? "not initialised" : "without the 'mpi' feature");
       if (m != NULL) { printf("FAIL create_mpi left *out_sim set\n"); ++failures; }
     }
+    {
+      cel_sim *m = NULL;
+      expect("restart_mpi NULL out", cel_sim_restart_mpi("x.cel3d", NULL, 0, NULL), CEL_ERR_NULL, "out_sim");
+      expect("restart_mpi NULL path", cel_sim_restart_mpi(NULL, NULL, 0, &m), CEL_ERR_NULL, "path");
+      int want = cel_has_feature("mpi") ? CEL_ERR_MPI : CEL_ERR_NOT_BUILT;
+      expect("restart_mpi without MPI", cel_sim_restart_mpi("x.cel3d", NULL, 0, &m), want,
+             cel_has_feature("mpi") ? "not initialised" : "without the 'mpi' feature");
+    }
     expect("set_decomposition NULL handle", cel_sim_set_decomposition(NULL, 1, 1, 1), CEL_ERR_NULL, "sim");
     {
       int64_t o3[3], c3[3];

@@ -113,6 +113,15 @@ module cel3d
        type(c_ptr), intent(out) :: sim
        integer(c_int32_t) :: st
      end function
+     !> Restart of a multi-rank checkpoint on the ranks of a communicator (same rank count).
+     function c_cel_sim_restart_mpi(path, config, fortran_comm, sim) bind(C, name="cel_sim_restart_mpi") result(st)
+       import :: c_ptr, c_char, c_int32_t
+       character(kind=c_char), dimension(*), intent(in) :: path
+       type(c_ptr), value :: config
+       integer(c_int32_t), value :: fortran_comm
+       type(c_ptr), intent(out) :: sim
+       integer(c_int32_t) :: st
+     end function
      !> Boxes per axis of the decomposition (0, 0, 0 = automatic); before cel_sim_initialize.
      function cel_sim_set_decomposition(sim, px, py, pz) bind(C, name="cel_sim_set_decomposition") result(st)
        import :: c_ptr, c_int32_t
@@ -687,6 +696,15 @@ contains
     character(len=*), intent(in) :: path
     integer(c_int32_t) :: st
     st = c_cel_sim_checkpoint(sim, trim(path) // c_null_char)
+  end function
+
+  !> Restarts a multi-rank checkpoint on the ranks of `fortran_comm` (the INTEGER handle).
+  function cel_sim_restart_mpi(path, fortran_comm, sim) result(st)
+    character(len=*), intent(in) :: path
+    integer(c_int32_t), intent(in) :: fortran_comm
+    type(c_ptr), intent(out) :: sim
+    integer(c_int32_t) :: st
+    st = c_cel_sim_restart_mpi(trim(path) // c_null_char, c_null_ptr, fortran_comm, sim)
   end function
 
   !> Creates a running handle from a checkpoint; threads as for cel_sim_create.

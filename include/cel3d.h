@@ -457,6 +457,15 @@ int32_t cel_set_log_callback(cel_log_fn callback, void *user, int32_t level);
 // `mpi` feature this returns `CEL_ERR_NOT_BUILT`.
 int32_t cel_sim_create_mpi(const cel_config *config, int32_t fortran_comm, cel_sim **out_sim);
 
+// Restarts a checkpoint written by a handle on the ranks of a communicator (each rank reads
+// its own file, `path` + `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of
+// `fortran_comm`, which must have as many ranks as the run that wrote it. Collective. Results
+// continue bit for bit. Without the `mpi` feature: `CEL_ERR_NOT_BUILT`.
+int32_t cel_sim_restart_mpi(const char *path,
+                            const cel_config *config,
+                            int32_t fortran_comm,
+                            cel_sim **out_sim);
+
 // Sets the boxes per axis of the decomposition (before `cel_sim_initialize`); their product
 // must equal the rank count, and every box needs at least 4 cells per axis. 0, 0, 0 restores
 // the automatic choice (the factorisation with the least internal face area).

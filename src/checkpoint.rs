@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -104,6 +104,15 @@ impl Pack for u64 {
     }
     fn unpack(r: &mut Reader) -> Result<Self> {
         Ok(u64::from_le_bytes(r.take(8)?.try_into().unwrap()))
+    }
+}
+
+impl Pack for i64 {
+    fn pack(&self, w: &mut Writer) {
+        (*self as u64).pack(w);
+    }
+    fn unpack(r: &mut Reader) -> Result<Self> {
+        Ok(u64::unpack(r)? as i64)
     }
 }
 
@@ -441,13 +450,16 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     sim.controls.pack(&mut w);
     (sim.fill_samples, sim.history_every).pack(&mut w);
     sim.projectile.pack(&mut w);
+    // the rank layout this file belongs to (one file per rank under MPI)
+    ((sim.comm.size(), sim.comm.rank()), s.decomposition.dims).pack(&mut w);
     // clock, controller, bookkeeping
     (s.time, s.cycle).pack(&mut w);
     (s.dt_last, s.dt_first).pack(&mut w);
     s.initial.pack(&mut w);
     s.timers.pack(&mut w);
     s.sie_floor.pack(&mut w);
-    s.energy_unbalanced.value().pack(&mut w);
+    // this rank's exact accumulator (its limbs), so a restart continues the sum exactly
+    (s.energy_unbalanced.limbs(), s.energy_unbalanced.nonfinite()).pack(&mut w);
     // fields
     s.fields.mats.len().pack(&mut w);
     for mf in &s.fields.mats {
@@ -476,16 +488,14 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
 
 /// Writes a checkpoint of a running simulation to `path` atomically.
 pub fn write(sim: &Simulation, path: &Path) -> Result<()> {
-    if sim.comm.size() > 1 {
-        return Err(CelError::new(
-            crate::error::Status::ErrMpi,
-            "cel_sim_checkpoint: checkpoints of a run on more than one rank are not supported yet",
-        ));
-    }
-    let bytes = encode(sim)?;
-    crate::io::atomic_write(path, &bytes)?;
+    let comm = sim.comm.clone();
+    let path = &rank_path(path, &comm);
+    let written = encode(sim).and_then(|bytes| crate::io::atomic_write(path, &bytes).map(|_| bytes.len()));
+    let bytes_len = comm.agree(written)?;
     let s = sim.running("cel_sim_checkpoint")?;
-    log::info!("checkpoint {} written: cycle {}, t = {:e} s, {} bytes", path.display(), s.cycle, s.time, bytes.len());
+    if comm.is_root() {
+        log::info!("checkpoint {} written: cycle {}, t = {:e} s, {} bytes", path.display(), s.cycle, s.time, bytes_len);
+    }
     Ok(())
 }
 
@@ -517,13 +527,20 @@ fn payload<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a [u8]> {
 
 /// Rebuilds a running simulation from checkpoint bytes; `threads` as for a new handle (results
 /// do not depend on it).
-pub fn decode(bytes: &[u8], path: &Path, threads: usize, memory_limit: usize) -> Result<Simulation> {
+pub fn decode(
+    bytes: &[u8],
+    path: &Path,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<Simulation> {
     let body = payload(bytes, path)?;
     let r = &mut Reader { buf: body, pos: 0 };
     let _written_by = String::unpack(r)?;
     let mut sim = Simulation::new();
     sim.threads = threads;
     sim.memory_limit = memory_limit;
+    sim.comm = comm;
     let axes: Vec<Axis> = Pack::unpack(r)?;
     if axes.len() != 3 {
         return Err(corrupt(format!("{} axes", axes.len())));
@@ -539,12 +556,28 @@ pub fn decode(bytes: &[u8], path: &Path, threads: usize, memory_limit: usize) ->
     sim.controls = Pack::unpack(r)?;
     (sim.fill_samples, sim.history_every) = Pack::unpack(r)?;
     sim.projectile = Pack::unpack(r)?;
+    let ((ranks, rank), dims): ((usize, usize), [usize; 3]) = Pack::unpack(r)?;
+    if ranks != sim.comm.size() || rank != sim.comm.rank() {
+        return Err(CelError::new(
+            Status::ErrMpi,
+            format!(
+                "{}: written by rank {rank} of {ranks}, read by rank {} of {} (restart on the rank count that wrote it)",
+                path.display(),
+                sim.comm.rank(),
+                sim.comm.size()
+            ),
+        ));
+    }
+    sim.decomposition = Some(dims);
     let (time, cycle): (f64, u64) = Pack::unpack(r)?;
     let (dt_last, dt_first): (f64, f64) = Pack::unpack(r)?;
     let initial: Totals = Pack::unpack(r)?;
     let timers: [f64; 11] = Pack::unpack(r)?;
     let sie_floor: Vec<f64> = Pack::unpack(r)?;
-    let energy_unbalanced = f64::unpack(r)?;
+    let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
+    if limbs.len() != crate::exact::BINS + 1 {
+        return Err(corrupt(format!("{} limbs in the energy accumulator", limbs.len())));
+    }
     let nmat = usize::unpack(r)?;
     if nmat != sim.materials.len() || sie_floor.len() != nmat {
         return Err(corrupt(format!("{nmat} material states for {} materials", sim.materials.len())));
@@ -590,8 +623,7 @@ pub fn decode(bytes: &[u8], path: &Path, threads: usize, memory_limit: usize) ->
         solver.initial = initial;
         solver.timers = timers;
         solver.sie_floor = sie_floor.clone();
-        solver.energy_unbalanced = crate::exact::ExactSum::new();
-        solver.energy_unbalanced.add(energy_unbalanced);
+        solver.energy_unbalanced = crate::exact::ExactSum::from_limbs(&limbs, nonfinite);
         Ok(())
     })?;
     sim.history = Pack::unpack(r)?;
@@ -612,8 +644,40 @@ fn fit(dst: &mut Vec<f64>, src: Vec<f64>, who: &str, what: &str) -> Result<()> {
     Ok(())
 }
 
+/// The file of this rank for checkpoint `path`: `path` itself on a single rank, else
+/// `path` with `.rank<r>of<n>` appended (one file per rank, each holding its box).
+pub fn rank_path(path: &Path, comm: &crate::comm::Comm) -> std::path::PathBuf {
+    if comm.size() == 1 {
+        return path.to_path_buf();
+    }
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(format!(".rank{}of{}", comm.rank(), comm.size()));
+    path.with_file_name(name)
+}
+
 /// Reads and rebuilds a checkpoint file.
 pub fn read(path: &Path, threads: usize, memory_limit: usize) -> Result<Simulation> {
+    read_on(path, threads, memory_limit, std::sync::Arc::new(crate::comm::Comm::serial()))
+}
+
+/// Reads and rebuilds this rank's file of checkpoint `path` (see [`rank_path`]) written by a run
+/// on as many ranks as `comm` has; collective.
+pub fn read_on(
+    path: &Path,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<Simulation> {
+    let c = comm.clone();
+    c.agree(read_rank(&rank_path(path, &c), threads, memory_limit, comm))
+}
+
+fn read_rank(
+    path: &Path,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<Simulation> {
     use std::io::Read;
     let mut f = std::fs::File::open(path).map_err(|e| CelError::io(path, e))?;
     let len = f.metadata().map_err(|e| CelError::io(path, e))?.len() as usize;
@@ -622,9 +686,12 @@ pub fn read(path: &Path, threads: usize, memory_limit: usize) -> Result<Simulati
         CelError::new(Status::ErrMemory, format!("{}: cannot allocate {} MiB to read it", path.display(), len >> 20))
     })?;
     f.read_to_end(&mut bytes).map_err(|e| CelError::io(path, e))?;
-    let sim = decode(&bytes, path, threads, memory_limit)?;
+    let root = comm.is_root();
+    let sim = decode(&bytes, path, threads, memory_limit, comm)?;
     let s = sim.running("cel_sim_restart")?;
-    log::info!("restarted from {}: cycle {}, t = {:e} s", path.display(), s.cycle, s.time);
+    if root {
+        log::info!("restarted from {}: cycle {}, t = {:e} s", path.display(), s.cycle, s.time);
+    }
     Ok(sim)
 }
 
@@ -633,15 +700,21 @@ pub fn file_name(cycle: u64) -> String {
     format!("checkpoint_{cycle:08}.cel3d")
 }
 
-/// Periodic checkpoints in `dir`, oldest first, as (cycle, path).
+/// Periodic checkpoints in `dir` (single-rank names), oldest first, as (cycle, path).
 pub fn periodic_files(dir: &Path) -> Vec<(u64, std::path::PathBuf)> {
+    periodic_files_with(dir, "")
+}
+
+/// Periodic checkpoint files in `dir` whose names end in `.cel3d` + `suffix` (a rank's suffix
+/// under MPI), oldest first.
+fn periodic_files_with(dir: &Path, suffix: &str) -> Vec<(u64, std::path::PathBuf)> {
     let mut v: Vec<(u64, std::path::PathBuf)> = std::fs::read_dir(dir)
         .into_iter()
         .flatten()
         .flatten()
         .filter_map(|e| {
             let name = e.file_name().into_string().ok()?;
-            let cycle = name.strip_prefix("checkpoint_")?.strip_suffix(".cel3d")?.parse().ok()?;
+            let cycle = name.strip_prefix("checkpoint_")?.strip_suffix(suffix)?.strip_suffix(".cel3d")?.parse().ok()?;
             Some((cycle, e.path()))
         })
         .collect();
@@ -656,7 +729,9 @@ pub fn write_periodic(sim: &Simulation, dir: &Path, keep: usize) -> Result<std::
     std::fs::create_dir_all(dir).map_err(|e| CelError::io(dir, e))?;
     let path = dir.join(file_name(cycle));
     write(sim, &path)?;
-    let files = periodic_files(dir);
+    let own = rank_path(&path, &sim.comm);
+    let suffix = own.to_string_lossy()[path.to_string_lossy().len()..].to_string();
+    let files = periodic_files_with(dir, &suffix);
     for (_, old) in files.iter().take(files.len().saturating_sub(keep.max(1))) {
         std::fs::remove_file(old).map_err(|e| CelError::io(old, e))?;
     }

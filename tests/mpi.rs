@@ -209,3 +209,29 @@ fn coarsest_forrestal_shot_is_bitwise_identical_on_1_to_4_ranks() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A 2-rank run checkpointed (one file per rank) and restarted on 2 ranks continues bit for
+/// bit: the restarted run's fields, history and summary equal the uninterrupted run's.
+#[test]
+fn two_rank_checkpoint_restarts_bit_for_bit() {
+    let dir = scratch("checkpoint");
+    let s = scene(
+        &dir,
+        "scenes/forrestal2003/v139.3.toml",
+        &[("end_time = 0.03", "end_time = 0.0012"), ("every_time = 5.0e-4", "every_time = 6.0e-4")],
+    );
+    let whole = dir.join("whole");
+    // cycle 150 comes before the first output time (about cycle 165), so the restarted run
+    // writes the same field files
+    run(&s, &whole, 2, 1, Some("1x1x2"), &["--cell", "0.032", "--checkpoint-every", "150"]);
+    let ck = whole.join("checkpoint_00000150.cel3d");
+    for r in 0..2 {
+        let f = whole.join(format!("checkpoint_00000150.cel3d.rank{r}of2"));
+        assert!(f.is_file(), "missing {}", f.display());
+    }
+    let resumed = dir.join("resumed");
+    let ck = ck.to_str().unwrap();
+    run(&s, &resumed, 2, 1, Some("1x1x2"), &["--cell", "0.032", "--restart", ck]);
+    same(&whole, &resumed, "forrestal, 2 ranks, restarted at cycle 150");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -386,7 +386,8 @@ fn restart_from(
     file: &std::path::Path,
     scene_sim: &cel3d::sim::Simulation,
 ) -> Result<cel3d::sim::Simulation, CelError> {
-    let sim = cel3d::checkpoint::read(file, scene_sim.threads, scene_sim.memory_limit)?;
+    // under MPI each rank reads its own file of the checkpoint (FILE.rank<r>of<n>)
+    let sim = cel3d::checkpoint::read_on(file, scene_sim.threads, scene_sim.memory_limit, scene_sim.comm.clone())?;
     let names = |s: &cel3d::sim::Simulation| s.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
     if sim.cells()? != scene_sim.cells()? || names(&sim) != names(scene_sim) || sim.axes != scene_sim.axes {
         return Err(CelError::arg(
@@ -421,12 +422,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     if let Some(d) = &decomposition {
         sim.decomposition = Some(parse_decomposition(d)?);
     }
-    if ranks > 1 && (restart.is_some() || checkpoint_every.is_some()) {
-        return Err(CelError::new(
-            cel3d::error::Status::ErrMpi,
-            "checkpoints of a run on more than one rank are not supported yet (run on one rank to checkpoint)",
-        ));
-    }
+
     let dir = out.unwrap_or(spec.output_dir.clone());
     let cells = sim.cells()?;
     let ncell: usize = cells.iter().product();

@@ -25,21 +25,8 @@ pub unsafe extern "C" fn cel_sim_create_mpi(
         unsafe { *out_sim = std::ptr::null_mut() };
         #[cfg(feature = "mpi")]
         {
-            if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
-                return Err(CelError::new(
-                    Status::ErrMpi,
-                    "cel_sim_create_mpi: MPI is not initialised (call MPI_Init_thread first)",
-                ));
-            }
-            // SAFETY: rsmpi's C shim around MPI_Comm_f2c; an invalid handle gives MPI_COMM_NULL
-            // or an MPI error, caught by MPI_Comm_dup below.
-            let raw = unsafe { mpi::ffi::RSMPI_Comm_f2c(fortran_comm as mpi::ffi::MPI_Fint) };
-            // SAFETY: reading MPI's null-handle constant.
-            if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
-                return Err(CelError::arg("fortran_comm", "is MPI_COMM_NULL"));
-            }
-            // SAFETY: a communicator handle of the host, which stays valid during the call.
-            let comm = unsafe { crate::comm::Comm::duplicate(raw) }?;
+            // SAFETY: the host's communicator handle, valid during the call.
+            let comm = unsafe { host_comm(fortran_comm) }?;
             // SAFETY: the caller's config or NULL.
             let mut h = unsafe { super::sim::new_handle(config) }?;
             h.inner.set_communicator(comm)?;
@@ -56,6 +43,69 @@ pub unsafe extern "C" fn cel_sim_create_mpi(
             ))
         }
     })
+}
+
+/// Restarts a checkpoint written by a handle on the ranks of a communicator (each rank reads
+/// its own file, `path` + `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of
+/// `fortran_comm`, which must have as many ranks as the run that wrote it. Collective. Results
+/// continue bit for bit. Without the `mpi` feature: `CEL_ERR_NOT_BUILT`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_restart_mpi(
+    path: *const std::ffi::c_char,
+    config: *const super::sim::cel_config,
+    fortran_comm: i32,
+    out_sim: *mut *mut cel_sim,
+) -> i32 {
+    guard_free("cel_sim_restart_mpi", || {
+        out_ptr("out_sim", out_sim)?;
+        // SAFETY: checked non-NULL.
+        unsafe { *out_sim = std::ptr::null_mut() };
+        let p = super::arg_str("path", path)?;
+        #[cfg(feature = "mpi")]
+        {
+            // SAFETY: as in cel_sim_create_mpi.
+            let comm = unsafe { host_comm(fortran_comm) }?;
+            // SAFETY: the caller's config or NULL.
+            let h = unsafe { super::sim::new_handle(config) }?;
+            let sim = crate::checkpoint::read_on(
+                std::path::Path::new(p),
+                h.inner.threads,
+                h.inner.memory_limit,
+                std::sync::Arc::new(comm),
+            )?;
+            let h = Box::new(cel_sim { inner: sim, last_error: std::ffi::CString::default() });
+            // SAFETY: checked non-NULL.
+            unsafe { *out_sim = Box::into_raw(h) };
+            Ok(CEL_OK)
+        }
+        #[cfg(not(feature = "mpi"))]
+        {
+            let _ = (p, config, fortran_comm);
+            Err(CelError::new(
+                Status::ErrNotBuilt,
+                "cel_sim_restart_mpi: this library was built without the 'mpi' feature",
+            ))
+        }
+    })
+}
+
+/// The duplicate of the host's communicator with Fortran handle `fortran_comm`.
+///
+/// # Safety
+/// `fortran_comm` is a communicator handle of the host (checked against MPI_COMM_NULL).
+#[cfg(feature = "mpi")]
+unsafe fn host_comm(fortran_comm: i32) -> crate::error::Result<crate::comm::Comm> {
+    if !mpi::environment::is_initialized() || mpi::environment::is_finalized() {
+        return Err(CelError::new(Status::ErrMpi, "MPI is not initialised (call MPI_Init_thread first)"));
+    }
+    // SAFETY: rsmpi's C shim around MPI_Comm_f2c.
+    let raw = unsafe { mpi::ffi::RSMPI_Comm_f2c(fortran_comm as mpi::ffi::MPI_Fint) };
+    // SAFETY: reading MPI's null-handle constant.
+    if raw == unsafe { mpi::ffi::RSMPI_COMM_NULL } {
+        return Err(CelError::arg("fortran_comm", "is MPI_COMM_NULL"));
+    }
+    // SAFETY: a communicator handle of the host, valid during the call.
+    unsafe { crate::comm::Comm::duplicate(raw) }
 }
 
 /// Sets the boxes per axis of the decomposition (before `cel_sim_initialize`); their product
