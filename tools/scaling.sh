@@ -2,8 +2,8 @@
 # Strong scaling on this machine (docs/SCALING.md): the same scene on 1 rank x 1 thread,
 # 1 rank x 2 threads and 2 ranks x 1 thread, REPEATS times each (default 3), median wall time of
 # the stepping (summary.json wall_seconds of rank 0), efficiency against 1x1, and the halo bytes
-# rank 0 sent per cycle. Cases: the gas Sedov octant at 64^3 to t = 0.2 and the Forrestal
-# 139.3 m/s shot at 16 mm cells for 1 ms (projectile, HJC, hourglass control, graded mesh).
+# rank 0 sent per cycle. Cases: the gas Sedov octant at 64^3 to t = 0.05 and the Forrestal
+# 139.3 m/s shot at 16 mm cells for 0.5 ms (projectile, HJC, hourglass control, graded mesh).
 #
 #   bash tools/scaling.sh [REPEATS]
 set -euo pipefail
@@ -14,8 +14,8 @@ cargo build --release --features mpi --bin cel3d >/dev/null 2>&1
 bin=target/release/cel3d
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-sed -e 's/^end_time = 1.0$/end_time = 0.2/' scenes/verification/sedov.toml >"$work/sedov.toml"
-sed -e 's/^end_time = 0.03$/end_time = 0.001/' -e 's/^every_time = 5.0e-4$/every_time = 1.0/' \
+sed -e 's/^end_time = 1.0$/end_time = 0.05/' scenes/verification/sedov.toml >"$work/sedov.toml"
+sed -e 's/^end_time = 0.03$/end_time = 0.0005/' -e 's/^every_time = 5.0e-4$/every_time = 1.0/' \
   scenes/forrestal2003/v139.3.toml >"$work/forrestal.toml"
 printf '%-22s %-8s %8s %7s %12s %10s %14s\n' case config cells cycles "median_s" efficiency "halo_kB/cycle"
 for c in sedov:"" forrestal:"--cell 0.016"; do
