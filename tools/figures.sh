@@ -2,6 +2,7 @@
 # Regenerates the PNG figures in docs/img from runner outputs (issue 9):
 #   forrestal_depth.png, forrestal_deceleration.png  (tools/plot_forrestal.py)
 #   forrestal_slice_v378.6.png                       (tools/plot_slice.py)
+#   convergence.png, error_vs_cost.png               (tools/convergence.py, ~12 min)
 #
 #   bash tools/figures.sh [RUN_ROOT]     (default output/forrestal2003/h0.016)
 #
@@ -20,4 +21,6 @@ done
 r=$(cargo run --release -q -- cavity-expansion --material hjc-23mpa | sed -n 's/^R = \([0-9.e+-]*\) Pa.*/\1/p')
 python3 tools/plot_forrestal.py "$root" "$r" docs/img
 python3 tools/plot_slice.py "$root/v378.6" docs/img/forrestal_slice_v378.6.png
+cargo build --release --lib --bin cel3d -q
+python3 tools/convergence.py --out docs/img
 ls -l docs/img/*.png
