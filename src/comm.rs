@@ -12,7 +12,9 @@
 #[cfg(feature = "mpi")]
 use crate::error::Status;
 use crate::error::{CelError, Result};
-use crate::exact::{BINS, ExactSum};
+#[cfg(feature = "mpi")]
+use crate::exact::BINS;
+use crate::exact::ExactSum;
 use crate::kernels::halo::Loc;
 use crate::mesh::{GHOST, Grid};
 
@@ -369,21 +371,7 @@ impl Comm {
                 *s = ExactSum::from_limbs(&global[q * (BINS + 1)..(q + 1) * (BINS + 1)], nf_all[q]);
             }
         }
-        let _ = (sums, BINS);
-    }
-
-    /// Exact global sums of `values` (one accumulator each).
-    pub fn sum_values(&self, values: &[f64]) -> Vec<f64> {
-        let mut s: Vec<ExactSum> = values
-            .iter()
-            .map(|&v| {
-                let mut e = ExactSum::new();
-                e.add(v);
-                e
-            })
-            .collect();
-        self.sum_exact(&mut s);
-        s.iter().map(ExactSum::value).collect()
+        let _ = sums;
     }
 
     /// The same result on every rank: `Ok` when all ranks succeeded, otherwise the error of the
@@ -465,7 +453,6 @@ impl Comm {
                     unpack(a, dims, stride, ax, planes(loc[ax], n, side, false), &recv[side]);
                 }
             }
-            let _ = c.rank();
         }
         let _ = (grid, neighbours, a, loc, ax);
     }
@@ -501,20 +488,10 @@ impl Comm {
                     }
                 }
             }
-            let _ = c.rank();
             return Some(out);
         }
         let _ = decomposition;
         Some(local)
-    }
-
-    /// Blocks until every rank arrives.
-    pub fn barrier(&self) {
-        #[cfg(feature = "mpi")]
-        if let Some(c) = self.mpi() {
-            use mpi::collective::CommunicatorCollectives;
-            c.barrier();
-        }
     }
 }
 
