@@ -95,6 +95,8 @@ int main(void) {
     expect("set_inertia NULL handle", cel_projectile_set_inertia(NULL, 1.0, 1.0), CEL_ERR_NULL, "sim");
     expect("set_friction NULL handle", cel_projectile_set_friction(NULL, 0.1), CEL_ERR_NULL, "sim");
     expect("get_state NULL handle", cel_projectile_get_state(NULL, &ps), CEL_ERR_NULL, "sim");
+    expect("rebar_add_bar NULL handle", cel_rebar_add_bar(NULL, 0, tip, vel, 0.02, 0), CEL_ERR_NULL, "sim");
+    expect("rebar_set_eta NULL handle", cel_rebar_set_eta(NULL, 4), CEL_ERR_NULL, "sim");
     expect("checkpoint NULL handle", cel_sim_checkpoint(NULL, "/tmp/x.cel3d"), CEL_ERR_NULL, "sim");
     expect("set_control NULL handle", cel_sim_set_control(NULL, "cfl", 0.5), CEL_ERR_NULL, "sim");
     expect("advance_to NULL handle", cel_sim_advance_to(NULL, 1.0, NULL, NULL), CEL_ERR_NULL, "sim");
@@ -206,6 +208,32 @@ int main(void) {
   hjc[6] = saved;
   expect("hjc valid", cel_material_add_hjc(sim, "c1", hjc, CEL_HJC_PARAMETERS, &conc), CEL_OK, NULL);
   expect("strength on hjc", cel_material_set_elastic_plastic(sim, conc, 80e9, 400e6), CEL_ERR_ARG, "HJC");
+  /* rebar (no valid bar is declared on this handle) */
+  {
+    double b0[3] = {0.1, 0.1, 0.1}, b1[3] = {0.9, 0.1, 0.1}, bnan[3] = {0.1, NAN, 0.1};
+    double ends2[6] = {0.9, 0.1, 0.1, 0.9, 0.2, 0.1}, starts2[6] = {0.1, 0.1, 0.1, 0.1, 0.2, 0.1}, d2[2] = {0.02, -1.0};
+    double mlo[3] = {0, 0, 0}, mhi[3] = {1, 1, 0};
+    int32_t nbars = -1;
+    int64_t np = -1;
+    expect("rebar unknown material", cel_rebar_add_bar(sim, 99, b0, b1, 0.02, 0), CEL_ERR_UNKNOWN, "material");
+    expect("rebar NULL start", cel_rebar_add_bar(sim, steel, NULL, b1, 0.02, 0), CEL_ERR_NULL, "start");
+    expect("rebar NaN end point", cel_rebar_add_bar(sim, steel, bnan, b1, 0.02, 0), CEL_ERR_ARG, "bar end point");
+    expect("rebar NaN diameter", cel_rebar_add_bar(sim, steel, b0, b1, NAN, 0), CEL_ERR_ARG, "diameter");
+    expect("rebar zero length", cel_rebar_add_bar(sim, steel, b0, b0, 0.02, 0), CEL_ERR_ARG, "distinct");
+    expect("rebar negative id", cel_rebar_add_bar(sim, steel, b0, b1, 0.02, -3), CEL_ERR_ARG, "bar_id");
+    expect("rebar of a gas", cel_rebar_add_bar(sim, id, b0, b1, 0.02, 0), CEL_ERR_ARG, "Mie-Grueneisen");
+    expect("rebar of hjc", cel_rebar_add_bar(sim, conc, b0, b1, 0.02, 0), CEL_ERR_ARG, "Mie-Grueneisen");
+    expect("rebar bars negative count", cel_rebar_add_bars(sim, steel, -1, starts2, ends2, d2, NULL), CEL_ERR_SIZE, "count");
+    expect("rebar bars NULL diameters", cel_rebar_add_bars(sim, steel, 2, starts2, ends2, NULL, NULL), CEL_ERR_NULL, "diameters");
+    expect("rebar bars bad second", cel_rebar_add_bars(sim, steel, 2, starts2, ends2, d2, NULL), CEL_ERR_ARG, "bar 1");
+    expect("rebar mat axis 3", cel_rebar_add_mat(sim, steel, 3, 0.0, 1.0, 0.03, 0.2, 0.0, 0.02, mlo, mhi, 0, &nbars), CEL_ERR_ARG, "axis");
+    expect("rebar mat zero spacing", cel_rebar_add_mat(sim, steel, 2, 0.0, 1.0, 0.03, 0.0, 0.0, 0.02, mlo, mhi, 0, &nbars), CEL_ERR_ARG, "spacing");
+    expect("rebar mat inward 0", cel_rebar_add_mat(sim, steel, 2, 0.0, 0.0, 0.03, 0.2, 0.0, 0.02, mlo, mhi, 0, &nbars), CEL_ERR_ARG, "inward");
+    expect("rebar mat NULL lo", cel_rebar_add_mat(sim, steel, 2, 0.0, 1.0, 0.03, 0.2, 0.0, 0.02, NULL, mhi, 0, &nbars), CEL_ERR_NULL, "lo");
+    expect("rebar eta 1", cel_rebar_set_eta(sim, 1), CEL_ERR_ARG, "eta");
+    expect("rebar count before initialize", cel_rebar_count(sim, &np), CEL_ERR_WRONG_STATE, "cel_sim_initialize");
+    expect("rebar read NULL quantity", cel_rebar_read(sim, NULL, buf, 8), CEL_ERR_NULL, "quantity");
+  }
   /* rigid projectile */
   expect("projectile friction before set", cel_projectile_set_friction(sim, 0.1), CEL_ERR_WRONG_STATE, "cel_projectile_set");
   expect("projectile NULL nose", cel_projectile_set(sim, NULL, 3.0, 0.0762, 0.53, 13.0, tip, ax, vel), CEL_ERR_NULL, "nose");

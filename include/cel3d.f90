@@ -488,6 +488,56 @@ module cel3d
        real(c_double), dimension(*), intent(out) :: density
        integer(c_int32_t) :: st
      end function
+     ! Reinforcing bars (rebar particles), SI units; see cel3d.h.
+     function cel_rebar_add_bar(sim, material, start, end, diameter, bar_id) bind(C, name="cel_rebar_add_bar") &
+          result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material, bar_id
+       real(c_double), intent(in) :: start(3), end(3)
+       real(c_double), value :: diameter
+       integer(c_int32_t) :: st
+     end function
+     function cel_rebar_add_bars(sim, material, count, starts, ends, diameters, ids) &
+          bind(C, name="cel_rebar_add_bars") result(st)
+       import :: c_ptr, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material
+       integer(c_int64_t), value :: count
+       real(c_double), intent(in) :: starts(*), ends(*), diameters(*)
+       integer(c_int32_t), intent(in) :: ids(*)
+       integer(c_int32_t) :: st
+     end function
+     function cel_rebar_add_mat(sim, material, axis, face, inward, cover, spacing, offset, diameter, lo, hi, &
+          first_id, count) bind(C, name="cel_rebar_add_mat") result(st)
+       import :: c_ptr, c_double, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: material, axis, first_id
+       real(c_double), value :: face, inward, cover, spacing, offset, diameter
+       real(c_double), intent(in) :: lo(3), hi(3)
+       integer(c_int32_t), intent(out) :: count
+       integer(c_int32_t) :: st
+     end function
+     function cel_rebar_set_eta(sim, eta) bind(C, name="cel_rebar_set_eta") result(st)
+       import :: c_ptr, c_int32_t
+       type(c_ptr), value :: sim
+       integer(c_int32_t), value :: eta
+       integer(c_int32_t) :: st
+     end function
+     function cel_rebar_count(sim, count) bind(C, name="cel_rebar_count") result(st)
+       import :: c_ptr, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       integer(c_int64_t), intent(out) :: count
+       integer(c_int32_t) :: st
+     end function
+     function c_cel_rebar_read(sim, quantity, out, len) bind(C, name="cel_rebar_read") result(st)
+       import :: c_ptr, c_char, c_double, c_int32_t, c_int64_t
+       type(c_ptr), value :: sim
+       character(kind=c_char), dimension(*), intent(in) :: quantity
+       real(c_double), dimension(*), intent(out) :: out
+       integer(c_int64_t), value :: len
+       integer(c_int32_t) :: st
+     end function
      function c_strlen(s) bind(C, name="strlen") result(n)
        import :: c_ptr, c_size_t
        type(c_ptr), value :: s
@@ -717,5 +767,14 @@ contains
     cfg%struct_size = 24
     if (present(threads)) cfg%threads = threads
     st = c_cel_sim_restart(trim(path) // c_null_char, c_loc(cfg), sim)
+  end function
+
+  !> Copies one rebar particle quantity ("x", "velocity_z", "plastic_strain", ...) into out(:).
+  function cel_rebar_read(sim, quantity, out) result(st)
+    type(c_ptr), intent(in) :: sim
+    character(len=*), intent(in) :: quantity
+    real(c_double), intent(out) :: out(:)
+    integer(c_int32_t) :: st
+    st = c_cel_rebar_read(sim, trim(quantity) // c_null_char, out, int(size(out), c_int64_t))
   end function
 end module cel3d

@@ -512,6 +512,62 @@ int32_t cel_projectile_set_friction(cel_sim *sim, double mu);
 // bytes are written.
 int32_t cel_projectile_get_state(const cel_sim *sim, cel_projectile_state *out);
 
+// Declares one straight bar of material `material` (a Mie-Grueneisen solid, e.g. preset
+// `rebar-steel`, that fills no region): a solid cylinder from `start[3]` to `end[3]` (m) of
+// `diameter` (m), with id `bar_id` (>= 0, reported with its particles). The bar is seeded with
+// particles at `cel_sim_initialize`; the scene then needs a void material.
+int32_t cel_rebar_add_bar(cel_sim *sim,
+                          int32_t material,
+                          const double *start,
+                          const double *end,
+                          double diameter,
+                          int32_t bar_id);
+
+// Declares `count` bars of material `material` from arrays, for hosts that hold their bar
+// geometry already: `starts` and `ends` are `3 * count` doubles (x, y, z of bar 0, then bar
+// 1, ...; m), `diameters` `count` doubles (m), `ids` `count` ints (NULL: the ids 0, 1, ...).
+// Either every bar is declared or, on an error (which names the bar), none.
+int32_t cel_rebar_add_bars(cel_sim *sim,
+                           int32_t material,
+                           int64_t count,
+                           const double *starts,
+                           const double *ends,
+                           const double *diameters,
+                           const int32_t *ids);
+
+// Declares a rebar mat: two orthogonal layers of bars parallel to the slab face normal to axis
+// `axis` (0 = x, 1 = y, 2 = z) at coordinate `face` (m); `inward` +1 if the slab lies on the
+// face's positive side, -1 otherwise. The outer layer runs along axis (axis + 1) % 3 with its
+// bar axes `cover + diameter / 2` from the face, the inner one along (axis + 2) % 3 at
+// `cover + 3 diameter / 2`; in each layer the bars stand at `lo + offset + i * spacing` up to
+// `hi` across, and run from `lo` to `hi` along (`lo[3]`, `hi[3]`: the mat's extent, the normal
+// component ignored). Ids from `first_id` on; `*count` (may be NULL) receives how many bars.
+int32_t cel_rebar_add_mat(cel_sim *sim,
+                          int32_t material,
+                          int32_t axis,
+                          double face,
+                          double inward,
+                          double cover,
+                          double spacing,
+                          double offset,
+                          double diameter,
+                          const double *lo,
+                          const double *hi,
+                          int32_t first_id,
+                          int32_t *count);
+
+// Particles per axis in each cell a bar touches (seed eta; 2..16, default 4).
+int32_t cel_rebar_set_eta(cel_sim *sim, int32_t eta);
+
+// Number of rebar particles (0 without bars) after `cel_sim_initialize`.
+int32_t cel_rebar_count(cel_sim *sim, int64_t *count);
+
+// Copies one particle quantity into `out` (`len` doubles, at least `cel_rebar_count`):
+// `"x"`, `"y"`, `"z"` (m), `"velocity_x"`, `"velocity_y"`, `"velocity_z"` (m/s), `"density"`
+// (kg/m^3), `"specific_internal_energy"` (J/kg), `"plastic_strain"`, `"displacement"` (m,
+// from the seeding position), `"mass"` (kg), `"bar_id"`.
+int32_t cel_rebar_read(cel_sim *sim, const char *quantity, double *out, int64_t len);
+
 // Creates a simulation handle in the *describing* state and stores it in `*out_sim`.
 // `config` may be NULL. On failure `*out_sim` is set to NULL and the message is in
 // `cel_last_error()`. Free with `cel_sim_destroy`.

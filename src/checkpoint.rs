@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -346,8 +346,18 @@ packed!(ProjectileRow {
     kinetic_energy,
     total_momentum
 });
-packed!(HistoryRow { time, cycle, dt, mass, kinetic_energy, internal_energy, total_energy, projectile });
-packed!(OutputRecord { time, cycle, file });
+packed!(HistoryRow {
+    time,
+    cycle,
+    dt,
+    mass,
+    kinetic_energy,
+    internal_energy,
+    total_energy,
+    projectile,
+    bar_displacement
+});
+packed!(OutputRecord { time, cycle, file, particles });
 
 tagged!(BoundaryKind, "boundary" { 0 => BoundaryKind::Symmetry, 1 => BoundaryKind::Outflow });
 tagged!(crate::projectile::Status, "projectile status" {
@@ -440,6 +450,12 @@ fn checksum(bytes: &[u8]) -> u64 {
 /// The checkpoint bytes of a running simulation.
 pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     let s = sim.running("cel_sim_checkpoint")?;
+    if s.rebar.is_some() {
+        return Err(CelError::state(
+            "cel_sim_checkpoint: checkpoints of scenes with rebar particles are not supported yet (the \
+             particles' state is not written); rerun from the start",
+        ));
+    }
     let mut w = Writer::default();
     crate::VERSION.to_string().pack(&mut w);
     // description
@@ -572,7 +588,7 @@ pub fn decode(
     let (time, cycle): (f64, u64) = Pack::unpack(r)?;
     let (dt_last, dt_first): (f64, f64) = Pack::unpack(r)?;
     let initial: Totals = Pack::unpack(r)?;
-    let timers: [f64; 11] = Pack::unpack(r)?;
+    let timers: [f64; crate::driver::KERNELS.len()] = Pack::unpack(r)?;
     let sie_floor: Vec<f64> = Pack::unpack(r)?;
     let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
     if limbs.len() != crate::exact::BINS + 1 {

@@ -331,6 +331,17 @@ impl Comm {
         -self.min(-x)
     }
 
+    /// Element-wise bitwise OR over the ranks (every rank passes the same length): with one
+    /// rank holding a value's bits and the others zero, every rank gets that value exactly.
+    pub fn or_bits(&self, v: &mut [u64]) {
+        #[cfg(feature = "mpi")]
+        if let Some(c) = self.mpi() {
+            let mine = v.to_vec();
+            all_reduce(c, &mine, v, mpi::collective::SystemOperation::bitwise_or());
+        }
+        let _ = v;
+    }
+
     /// Element-wise global maximum (every rank passes the same length).
     pub fn max_each(&self, v: &mut [f64]) {
         #[cfg(feature = "mpi")]

@@ -21,7 +21,7 @@ use crate::materials::{Material, Model};
 use crate::mesh::Grid;
 
 /// Kernel names, in the order of the timer table.
-pub const KERNELS: [&str; 11] = [
+pub const KERNELS: [&str; 12] = [
     "eos",
     "viscosity",
     "calc_dt",
@@ -33,6 +33,7 @@ pub const KERNELS: [&str; 11] = [
     "halo+check",
     "strength",
     "projectile",
+    "rebar",
 ];
 
 /// Numerical controls of the run.
@@ -114,7 +115,7 @@ pub struct Solver {
     /// Totals at initialisation.
     pub initial: Totals,
     /// Seconds spent per kernel (see [`KERNELS`]).
-    pub timers: [f64; 11],
+    pub timers: [f64; KERNELS.len()],
     /// Lowest specific internal energy accepted per material by the health check, J/kg.
     pub sie_floor: Vec<f64>,
     /// Total energy the kinetic-energy fix could not balance (J, summed over the run; positive
@@ -124,6 +125,8 @@ pub struct Solver {
     pub energy_unbalanced: crate::exact::ExactSum,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
+    /// The rebar particles, if the scene has bars.
+    pub rebar: Option<crate::kernels::particles::Rebar>,
     /// True when the mixture arrays (density, pressure, sound speed, deviatoric stress) belong
     /// to the current state: set by [`Solver::update_eos`] at the end of every cycle (so fields
     /// read, written or viewed between cycles are current), cleared when a cycle starts, and
@@ -266,8 +269,21 @@ impl Solver {
         }
         if self.has_mass() {
             self.eos_fresh = false;
+            if let Some(rb) = &mut self.rebar {
+                for (m, mf) in self.fields.mats.iter().enumerate() {
+                    if mf.carried {
+                        rb.density_before[m].copy_from_slice(&mf.density);
+                    }
+                }
+            }
             self.lagrange(dt);
+            if self.rebar.is_some() {
+                timed!(self, 11, self.move_particles(dt))?;
+            }
             self.remap();
+            if self.rebar.is_some() {
+                timed!(self, 11, self.redeposit_particles());
+            }
             if self.projectile.is_some() {
                 timed!(self, 10, self.move_projectile(dt));
             }
@@ -393,17 +409,28 @@ impl Solver {
                 let (g, edges) = (&self.grid, &self.edges);
                 let f = &mut self.fields;
                 advec_cell::volumes(g, dir, remaining, &f.volume_flux, &mut f.pre_volume, &mut f.post_volume);
+                let fixed = self.rebar.as_ref().map_or(&[][..], |r| &r.fixed[..]);
                 advec_cell::fluxes(
                     g,
                     dir,
                     &self.groups,
+                    fixed,
                     &f.mats,
                     &f.volume_flux[dir],
                     &f.pre_volume,
                     &mut f.mat_flux,
                     &mut f.mass_flux,
                 );
-                advec_cell::update(g, dir, &mut f.mats, &f.mat_flux, &f.pre_volume, &f.post_volume, &mut f.cell_mass);
+                advec_cell::update(
+                    g,
+                    dir,
+                    fixed,
+                    &mut f.mats,
+                    &f.mat_flux,
+                    &f.pre_volume,
+                    &f.post_volume,
+                    &mut f.cell_mass,
+                );
                 halo::refresh(g, &mut f.cell_mass, CELL, halo::EVEN, edges);
                 halo::refresh(g, &mut f.mass_flux, face(dir), halo::odd(dir), edges);
             });
@@ -446,6 +473,112 @@ impl Solver {
             });
             remaining[dir] = false;
         }
+        self.halo_velocity(true);
+        self.exchange_masses();
+    }
+
+    /// This box's faces, m: it updates the rebar particles centred inside.
+    pub fn owned_faces(&self) -> [[f64; 2]; 3] {
+        let g = &self.grid;
+        std::array::from_fn(|d| {
+            let r = g.irange(d);
+            [g.nodes[d][r.start], g.nodes[d][r.end]]
+        })
+    }
+
+    /// The rebar particles' Lagrangian step (`kernels::particles::update`), after the cells'.
+    fn move_particles(&mut self, dt: f64) -> Result<()> {
+        // the particles near a box face read the Lagrangian-phase fractions and densities of
+        // the neighbour's cells in the ghost layers
+        self.exchange_masses();
+        let owned = self.owned_faces();
+        let (g, f) = (&self.grid, &self.fields);
+        let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
+        let rebar = self.rebar.as_mut().unwrap();
+        let r = crate::kernels::particles::update(
+            g,
+            dt,
+            self.cycle,
+            &self.models,
+            &self.strengths,
+            &f.velocity0,
+            &f.velocity1,
+            &f.viscosity,
+            &f.mats,
+            occ,
+            &owned,
+            rebar,
+        );
+        self.edges.comm.agree(r)?;
+        if let Some(pc) = &self.projectile {
+            // the body where the step will leave it (its exchange is applied after the remap)
+            let mut body = pc.body.clone();
+            body.apply_impulse(pc.last.impulse, pc.last.angular);
+            let s = body.state;
+            body.advance(dt, s.velocity, s.omega);
+            let lim = rebar.limits;
+            let before = &rebar.before;
+            let mine =
+                |n: usize| crate::kernels::particles::owns([before[0][n], before[1][n], before[2][n]], &owned, &lim);
+            let mirror = pc.mirror;
+            let inside = |x: [f64; 3]| {
+                // the body and its images in the symmetry planes it is cut by
+                let mut sd = body.signed_distance(x);
+                for d in 0..3 {
+                    if mirror[d] {
+                        let mut y = x;
+                        y[d] = 2.0 * lim[d][0] - x[d];
+                        sd = sd.min(body.signed_distance(y));
+                    }
+                }
+                sd
+            };
+            crate::kernels::particles::keep_out(&mut rebar.particles, mine, inside);
+        }
+        self.share_particles();
+        Ok(())
+    }
+
+    /// Gives every box the particle states their owners computed (boxes own the particles
+    /// centred inside them at the start of the step). Every box holds every particle; the
+    /// others hold zero bits, so a bitwise OR over the ranks gives all the owners' values
+    /// exactly (bit for bit the single-box result). Nothing to do in a single box.
+    pub fn share_particles(&mut self) {
+        if !self.edges.decomposed() {
+            return;
+        }
+        let owned = self.owned_faces();
+        let rebar = self.rebar.as_mut().unwrap();
+        let lim = rebar.limits;
+        let mine: Vec<bool> = (0..rebar.particles.len())
+            .map(|n| {
+                let x = [rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]];
+                crate::kernels::particles::owns(x, &owned, &lim)
+            })
+            .collect();
+        for a in crate::kernels::particles::state_arrays(&mut rebar.particles) {
+            let mut bits: Vec<u64> = a.iter().zip(&mine).map(|(v, &own)| if own { v.to_bits() } else { 0 }).collect();
+            self.edges.comm.or_bits(&mut bits);
+            for (v, b) in a.iter_mut().zip(bits) {
+                *v = f64::from_bits(b);
+            }
+        }
+    }
+
+    /// After the remap: the rebar's cell state from the particles at their new places, the
+    /// momentum that moved with them, the other materials in what remains.
+    fn redeposit_particles(&mut self) {
+        use crate::kernels::particles;
+        let (g, edges) = (&self.grid, &self.edges);
+        let f = &mut self.fields;
+        let rebar = self.rebar.as_mut().unwrap();
+        particles::move_momentum(g, &edges.bc, rebar, &f.mats, &mut f.velocity1);
+        particles::deposit(g, rebar, &mut f.mats);
+        rebar.exclusion_work +=
+            particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false);
+        let p = &rebar.particles;
+        rebar.max_displacement = (0..p.len()).map(|n| p.displacement(n)).fold(0.0, f64::max);
+        rebar.max_plastic_strain = p.plastic_strain.iter().fold(0.0, |a: f64, &b| a.max(b));
         self.halo_velocity(true);
         self.exchange_masses();
     }

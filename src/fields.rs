@@ -23,6 +23,12 @@ pub struct MaterialFields {
     /// predictor, which the corrector's work uses, so the work matches the forces whatever the
     /// kernels between them change; empty for void.
     pub half_pressure: Vec<f64>,
+    /// Carried by rebar particles (`kernels::particles`): not advected, its cell state written
+    /// from the particles every step, and its pressure keeps tension in cells with void (the
+    /// particles' own density sets it, so no remnant can be stretched without limit).
+    pub carried: bool,
+    /// Lowest pressure of a carried material (its tension limit), Pa; unused otherwise.
+    pub tension_floor: f64,
 }
 
 impl MaterialFields {

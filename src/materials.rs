@@ -318,17 +318,30 @@ pub fn eos(model: &Model, rho: f64, sie: f64, hist: History) -> (f64, f64) {
     }
 }
 
-/// Pressure and squared sound speed of a material in a cell; `void_cell`: the cell also holds
-/// void. A cell with void has a free surface in it and transmits no tension, so there the
+/// Pressure and squared sound speed of a material in a cell, the pressure limited to >= `floor`
+/// (Pa). A cell with void has a free surface in it and transmits no tension, so there the
 /// pressure of a material without a tensile failure model (gas, Mie-Grueneisen) is limited to
-/// >= 0 (without that, solid remnants next to void can be stretched into arbitrarily large
-/// tension). HJC concrete has its own tension limit -T(1 - D), so it keeps its pressure: a
-/// dusting of void in a concrete cell must not take away the tensile strength that decides
-/// spall and scabbing.
+/// >= 0 (`floor` 0; without that, solid remnants next to void can be stretched into arbitrarily
+/// large tension); elsewhere `floor` is -inf, and for rebar carried by particles it is their
+/// tension limit (`kernels::particles::TENSION_LIMIT`). HJC concrete has its own tension
+/// limit -T(1 - D), so it keeps its pressure: a dusting of void in a concrete cell must not
+/// take away the tensile strength that decides spall and scabbing.
 #[inline]
-pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, hist: History, void_cell: bool) -> (f64, f64) {
+pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, hist: History, floor: f64) -> (f64, f64) {
     let (p, c2) = eos(model, rho, sie, hist);
-    if void_cell && !matches!(model, Model::Hjc(_)) { (p.max(0.0), c2) } else { (p, c2) }
+    if matches!(model, Model::Hjc(_)) { (p, c2) } else { (p.max(floor), c2) }
+}
+
+/// The pressure floor of material `mf` in a cell (see [`eos_in_cell`]).
+#[inline]
+pub fn pressure_floor(mf: &crate::fields::MaterialFields, void_cell: bool) -> f64 {
+    if mf.carried {
+        mf.tension_floor
+    } else if void_cell {
+        0.0
+    } else {
+        f64::NEG_INFINITY
+    }
 }
 
 /// Specific internal energy at pressure `p` and density `rho` (HJC: its pressure does not

@@ -2,9 +2,8 @@
 //! seeding (seed Step 1, Eqs. 15-17) and the overlap volumes between a particle's influence
 //! domain and the Eulerian cells (seed Step 2, Eqs. 18-21).
 //!
-//! Status: geometry, seeding, overlaps and the two mappings (cell quantities at the particles,
-//! seed Eq. 23; particle quantities into the cells, Eqs. 25-26). The particles' material update
-//! and the coupling into the cycle are not built yet; no scene or API call creates particles.
+//! The coupling into the cycle (the particles' material update, their motion, the rebar's
+//! cell state and the remainder the other materials fill) is `kernels::particles`.
 //!
 //! Beyond the seed: the seed fills whole cells that a bar touches with particles; here a
 //! particle is kept only if its centre lies inside the bar, so the bar's volume is resolved to
@@ -69,11 +68,94 @@ impl Bar {
     }
 }
 
-/// Lagrangian particles, structure of arrays.
+/// A rebar mat: two orthogonal layers of bars parallel to the face of a slab.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mat {
+    /// Axis normal to the slab face (0, 1, 2).
+    pub axis: usize,
+    /// Coordinate of the face on that axis, m.
+    pub face: f64,
+    /// +1 if the slab lies on the face's positive side, -1 otherwise.
+    pub inward: f64,
+    /// Concrete cover from the face to the outer layer's bar surface, m.
+    pub cover: f64,
+    /// Centre-to-centre spacing of the bars in a layer, m.
+    pub spacing: f64,
+    /// Position of a layer's first bar from the low end of the extent, m.
+    pub offset: f64,
+    /// Bar diameter, m.
+    pub diameter: f64,
+    /// Extent (low corner) of the bars in the two in-plane axes, m (the normal axis ignored).
+    pub lo: [f64; 3],
+    /// Extent (high corner), m.
+    pub hi: [f64; 3],
+    /// Material index of the steel.
+    pub material: usize,
+    /// Id of the first bar; the others follow.
+    pub first_id: usize,
+}
+
+impl Mat {
+    /// The bars: the outer layer runs along axis (axis+1) % 3 with its axis at cover + d/2 from
+    /// the face, the inner layer along (axis+2) % 3 at cover + 3d/2 (resting on the outer one);
+    /// in each layer the bars stand at lo + offset + i * spacing up to hi.
+    pub fn bars(&self) -> Result<Vec<Bar>> {
+        if self.axis > 2 {
+            return Err(CelError::arg("axis", format!("must be 0, 1 or 2, got {}", self.axis)));
+        }
+        for (n, v) in [("cover", self.cover), ("offset", self.offset)] {
+            check_finite(n, v)?;
+            if v < 0.0 {
+                return Err(CelError::arg(n, format!("must be >= 0, got {v}")));
+            }
+        }
+        check_positive("spacing", self.spacing)?;
+        check_positive("diameter", self.diameter)?;
+        check_finite("face", self.face)?;
+        if self.inward != 1.0 && self.inward != -1.0 {
+            return Err(CelError::arg("inward", format!("must be +1 or -1, got {}", self.inward)));
+        }
+        let mut out = Vec::new();
+        for (layer, depth) in [(0usize, 0.5), (1, 1.5)] {
+            let along = (self.axis + 1 + layer) % 3;
+            let across = (self.axis + 2 - layer) % 3;
+            if !(self.hi[along] > self.lo[along] && self.hi[across] >= self.lo[across]) {
+                return Err(CelError::arg("hi", "the mat's extent must have hi > lo in both in-plane axes"));
+            }
+            let normal = self.face + self.inward * (self.cover + depth * self.diameter);
+            let mut i = 0;
+            loop {
+                let at = self.lo[across] + self.offset + i as f64 * self.spacing;
+                if at > self.hi[across] + 1e-12 * self.spacing {
+                    break;
+                }
+                let mut start = [0.0; 3];
+                start[self.axis] = normal;
+                start[across] = at;
+                let mut end = start;
+                start[along] = self.lo[along];
+                end[along] = self.hi[along];
+                out.push(Bar {
+                    start,
+                    end,
+                    diameter: self.diameter,
+                    material: self.material,
+                    id: self.first_id + out.len(),
+                });
+                i += 1;
+            }
+        }
+        Ok(out)
+    }
+}
+
+/// Lagrangian particles, structure of arrays: geometry and the rebar material's state.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
     /// Centres, m.
     pub position: [Vec<f64>; 3],
+    /// Centres at seeding, m (for the displacement).
+    pub origin: [Vec<f64>; 3],
     /// Influence-domain edges Delta L_p (seed Eq. 15), m.
     pub size: [Vec<f64>; 3],
     /// Mass rho0 V_p (seed Eq. 17), kg.
@@ -82,6 +164,16 @@ pub struct Particles {
     pub bar: Vec<usize>,
     /// Material index.
     pub material: Vec<usize>,
+    /// Velocity (the cells' velocity at the particle, seed Eq. 23), m/s.
+    pub velocity: [Vec<f64>; 3],
+    /// Density, kg/m^3 (from the particle's volume change).
+    pub density: Vec<f64>,
+    /// Specific internal energy, J/kg.
+    pub sie: Vec<f64>,
+    /// Deviatoric stress (xx, yy, zz, xy, yz, zx), Pa.
+    pub stress: [Vec<f64>; 6],
+    /// Equivalent plastic strain.
+    pub plastic_strain: Vec<f64>,
 }
 
 impl Particles {
@@ -97,6 +189,75 @@ impl Particles {
     pub fn volume(&self, p: usize) -> f64 {
         self.size[0][p] * self.size[1][p] * self.size[2][p]
     }
+    /// Current material volume m / rho of particle `p`, m^3.
+    pub fn material_volume(&self, p: usize) -> f64 {
+        self.mass[p] / self.density[p]
+    }
+    /// Centre of particle `p`.
+    pub fn centre(&self, p: usize) -> [f64; 3] {
+        [self.position[0][p], self.position[1][p], self.position[2][p]]
+    }
+    /// Influence-domain edges of particle `p`.
+    pub fn edges(&self, p: usize) -> [f64; 3] {
+        [self.size[0][p], self.size[1][p], self.size[2][p]]
+    }
+    /// Distance of particle `p` from where it was seeded, m.
+    pub fn displacement(&self, p: usize) -> f64 {
+        (0..3).map(|d| (self.position[d][p] - self.origin[d][p]).powi(2)).sum::<f64>().sqrt()
+    }
+    fn push(&mut self, at: [f64; 3], dl: [f64; 3], density: f64, bar: &Bar) {
+        for d in 0..3 {
+            self.position[d].push(at[d]);
+            self.origin[d].push(at[d]);
+            self.size[d].push(dl[d]);
+            self.velocity[d].push(0.0);
+        }
+        self.mass.push(density * dl[0] * dl[1] * dl[2]);
+        self.bar.push(bar.id);
+        self.material.push(bar.material);
+        self.density.push(density);
+        self.sie.push(0.0);
+        for s in &mut self.stress {
+            s.push(0.0);
+        }
+        self.plastic_strain.push(0.0);
+    }
+}
+
+/// Names of the particle quantities (`quantity`, HDF5 `/particles/<name>`).
+pub const QUANTITIES: [&str; 12] = [
+    "x",
+    "y",
+    "z",
+    "velocity_x",
+    "velocity_y",
+    "velocity_z",
+    "density",
+    "specific_internal_energy",
+    "plastic_strain",
+    "displacement",
+    "mass",
+    "bar_id",
+];
+
+/// One particle quantity by name (see [`QUANTITIES`]), SI units.
+pub fn quantity(p: &Particles, name: &str) -> Result<Vec<f64>> {
+    let axis = |d: usize| p.position[d].clone();
+    Ok(match name {
+        "x" => axis(0),
+        "y" => axis(1),
+        "z" => axis(2),
+        "velocity_x" => p.velocity[0].clone(),
+        "velocity_y" => p.velocity[1].clone(),
+        "velocity_z" => p.velocity[2].clone(),
+        "density" => p.density.clone(),
+        "specific_internal_energy" => p.sie.clone(),
+        "plastic_strain" => p.plastic_strain.clone(),
+        "displacement" => (0..p.len()).map(|n| p.displacement(n)).collect(),
+        "mass" => p.mass.clone(),
+        "bar_id" => p.bar.iter().map(|&b| b as f64).collect(),
+        other => return Err(CelError::unknown_among("quantity", other, &QUANTITIES.join(", "))),
+    })
 }
 
 /// Seeds `eta` particles per axis (seed Eq. 16: at x_lo + (delta - 1/2) Delta x / eta,
@@ -132,13 +293,7 @@ pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Parti
                                 if !bar.contains(p) {
                                     continue;
                                 }
-                                for d in 0..3 {
-                                    out.position[d].push(p[d]);
-                                    out.size[d].push(dl[d]);
-                                }
-                                out.mass.push(density * dl[0] * dl[1] * dl[2]);
-                                out.bar.push(bar.id);
-                                out.material.push(bar.material);
+                                out.push(p, dl, density, bar);
                             }
                         }
                     }
@@ -155,38 +310,72 @@ fn overlap_1d(a0: f64, a1: f64, b0: f64, b1: f64) -> f64 {
     (a1.min(b1) - a0.max(b0)).max(0.0)
 }
 
-/// Overlap volumes V_f of the influence box (centre `p`, edges `dl`) with the cells of the
-/// grid: the up-to-8 cells it touches as (padded cell index, m^3), zero overlaps left out. Each
-/// volume is the product of the three one-dimensional overlaps, which is the seed's Eq. 18 (and
-/// its class 1-3 reductions, Eqs. 19-21) in closed form. Parts outside the interior are dropped.
-pub fn overlaps(grid: &Grid, p: [f64; 3], dl: [f64; 3]) -> ([(usize, f64); 8], usize) {
-    // per axis: up to two (cell, overlap) pairs
-    let mut axis = [[(0usize, 0.0f64); 2]; 3];
-    let mut count = [0usize; 3];
-    for d in 0..3 {
-        let n = &grid.nodes[d];
-        let (a, b) = (p[d] - 0.5 * dl[d], p[d] + 0.5 * dl[d]);
-        let interior = GHOST..GHOST + grid.cells[d];
-        // the cell holding the centre (clamped to the interior)
-        let c = n[GHOST..GHOST + grid.cells[d] + 1].partition_point(|&x| x <= p[d]).saturating_sub(1) + GHOST;
-        let c = c.clamp(interior.start, interior.end - 1);
-        for cell in [c.wrapping_sub(1), c, c + 1] {
-            if !interior.contains(&cell) {
+/// Up to 3 (index, overlap) pairs of the interval [a, b] (centre `x`) with the cells `range` of
+/// an axis with node coordinates `nodes` (`dual`: with the control volumes of the nodes
+/// `range.start..=range.end` instead, each reaching half way to its neighbours and clipped to
+/// the range's ends).
+#[inline]
+pub fn axis_overlaps(
+    nodes: &[f64],
+    range: &std::ops::Range<usize>,
+    x: f64,
+    a: f64,
+    b: f64,
+    dual: bool,
+) -> ([(usize, f64); 3], usize) {
+    let mut out = [(0usize, 0.0f64); 3];
+    let mut n = 0;
+    if range.is_empty() {
+        return (out, 0);
+    }
+    let (first, last) = (range.start, range.end);
+    // the cell of `range` holding the centre (clamped)
+    let c = (nodes[first..=last].partition_point(|&v| v <= x).saturating_sub(1) + first).min(last - 1);
+    let (lo_face, hi_face) = (nodes[first], nodes[last]);
+    let candidates = if dual { c.saturating_sub(1)..c + 3 } else { c.saturating_sub(1)..c + 2 };
+    for i in candidates {
+        let (lo, hi) = if dual {
+            if i < first || i > last {
                 continue;
             }
-            let o = overlap_1d(a, b, n[cell], n[cell + 1]);
-            if o > 0.0 && count[d] < 2 {
-                axis[d][count[d]] = (cell, o);
-                count[d] += 1;
+            let lo = if i == first { lo_face } else { 0.5 * (nodes[i - 1] + nodes[i]) };
+            let hi = if i == last { hi_face } else { 0.5 * (nodes[i] + nodes[i + 1]) };
+            (lo, hi)
+        } else {
+            if i < first || i >= last {
+                continue;
             }
+            (nodes[i], nodes[i + 1])
+        };
+        let o = overlap_1d(a, b, lo, hi);
+        if o > 0.0 && n < 3 {
+            out[n] = (i, o);
+            n += 1;
         }
     }
-    let mut out = [(0usize, 0.0f64); 8];
+    (out, n)
+}
+
+/// Overlap volumes of the influence box (centre `p`, edges `dl`) with the cells of the padded
+/// ranges `cells` (`dual`: with the node control volumes of those cells' nodes): up to 27
+/// (padded cell or node index, m^3) pairs, zero overlaps left out; each is the product of the
+/// three one-dimensional overlaps.
+pub fn overlaps_in(
+    grid: &Grid,
+    cells: &[std::ops::Range<usize>; 3],
+    p: [f64; 3],
+    dl: [f64; 3],
+    dual: bool,
+) -> ([(usize, f64); 27], usize) {
+    let axis: [([(usize, f64); 3], usize); 3] = std::array::from_fn(|d| {
+        axis_overlaps(&grid.nodes[d], &cells[d], p[d], p[d] - 0.5 * dl[d], p[d] + 0.5 * dl[d], dual)
+    });
+    let mut out = [(0usize, 0.0f64); 27];
     let mut m = 0;
-    for &(k, oz) in &axis[2][..count[2]] {
-        for &(j, oy) in &axis[1][..count[1]] {
-            for &(i, ox) in &axis[0][..count[0]] {
-                out[m] = (grid.c(i, j, k), ox * oy * oz);
+    for &(k, oz) in &axis[2].0[..axis[2].1] {
+        for &(j, oy) in &axis[1].0[..axis[1].1] {
+            for &(i, ox) in &axis[0].0[..axis[0].1] {
+                out[m] = (if dual { grid.n(i, j, k) } else { grid.c(i, j, k) }, ox * oy * oz);
                 m += 1;
             }
         }
@@ -194,12 +383,21 @@ pub fn overlaps(grid: &Grid, p: [f64; 3], dl: [f64; 3]) -> ([(usize, f64); 8], u
     (out, m)
 }
 
+/// Overlap volumes V_f of the influence box (centre `p`, edges `dl`) with the interior cells:
+/// the up-to-8 cells it touches (a box no wider than half a cell) as (padded cell index, m^3).
+/// Each volume is the product of the three one-dimensional overlaps, which is the seed's Eq. 18
+/// (and its class 1-3 reductions, Eqs. 19-21) in closed form. Parts outside the interior are
+/// dropped.
+pub fn overlaps(grid: &Grid, p: [f64; 3], dl: [f64; 3]) -> ([(usize, f64); 27], usize) {
+    overlaps_in(grid, &std::array::from_fn(|d| grid.irange(d)), p, dl, false)
+}
+
 /// Intensive cell quantity `q_cell` (padded cell array) at every particle: the overlap-volume
 /// average u_p = sum_f V_f / V_p q_f (seed Eq. 23). Parts of an influence domain outside the
 /// interior carry no weight (the average is over the part inside).
 pub fn gather(grid: &Grid, p: &Particles, q_cell: &[f64], out: &mut [f64]) {
     for n in 0..p.len() {
-        let (ov, m) = overlaps(grid, particle_centre(p, n), particle_size(p, n));
+        let (ov, m) = overlaps(grid, p.centre(n), p.edges(n));
         let (mut sum, mut vol) = (0.0, 0.0);
         for &(c, v) in &ov[..m] {
             sum += v * q_cell[c];
@@ -216,7 +414,7 @@ pub fn gather(grid: &Grid, p: &Particles, q_cell: &[f64], out: &mut [f64]) {
 pub fn deposit(grid: &Grid, p: &Particles, q_p: &[f64], out: &mut [f64]) -> f64 {
     let mut lost = 0.0;
     for n in 0..p.len() {
-        let (ov, m) = overlaps(grid, particle_centre(p, n), particle_size(p, n));
+        let (ov, m) = overlaps(grid, p.centre(n), p.edges(n));
         let vp = p.volume(n);
         let mut placed = 0.0;
         for &(c, v) in &ov[..m] {
@@ -227,14 +425,6 @@ pub fn deposit(grid: &Grid, p: &Particles, q_p: &[f64], out: &mut [f64]) -> f64 
         lost += q_p[n] - placed;
     }
     lost
-}
-
-fn particle_centre(p: &Particles, n: usize) -> [f64; 3] {
-    [p.position[0][n], p.position[1][n], p.position[2][n]]
-}
-
-fn particle_size(p: &Particles, n: usize) -> [f64; 3] {
-    [p.size[0][n], p.size[1][n], p.size[2][n]]
 }
 
 #[cfg(test)]
@@ -392,5 +582,25 @@ mod tests {
         let ones = vec![4.25; g.cell_len()];
         gather(&g, &p, &ones, &mut at);
         assert!(at.iter().all(|v| (v - 4.25).abs() < 1e-14));
+        // ... and survives cell -> particle -> cell: the mass-weighted deposit of the gathered
+        // value, divided by the deposited mass, is the value again in every cell reached
+        // (two weighted averages of up to 8 and a few hundred terms: round-off only, 2e-14
+        // being about 20 ulp of 4.25)
+        let carried: Vec<f64> = (0..p.len()).map(|n| at[n] * p.mass[n]).collect();
+        let (mut q_cells, mut m_cells) = (vec![0.0; g.cell_len()], vec![0.0; g.cell_len()]);
+        deposit(&g, &p, &carried, &mut q_cells);
+        deposit(&g, &p, &p.mass, &mut m_cells);
+        for c in 0..g.cell_len() {
+            if m_cells[c] > 0.0 {
+                let err = (q_cells[c] / m_cells[c] - 4.25).abs();
+                assert!(err < 2e-14, "cell {c}: {err:e}");
+            }
+        }
+        // momentum (mass times a particle velocity field) is conserved by the transfer to 1e-12
+        let mom: Vec<f64> = (0..p.len()).map(|n| p.mass[n] * (100.0 + 7.0 * n as f64 % 13.0)).collect();
+        let mut pc = vec![0.0; g.cell_len()];
+        let lost = deposit(&g, &p, &mom, &mut pc);
+        let total: f64 = mom.iter().sum();
+        assert!(lost.abs() < 1e-13 * total && (pc.iter().sum::<f64>() / total - 1.0).abs() < 1e-12);
     }
 }

@@ -34,6 +34,51 @@ struct SceneFile {
     output: OutputSpecFile,
     #[serde(default)]
     projectile: Option<ProjectileSpecFile>,
+    #[serde(default)]
+    rebar: Option<RebarSpecFile>,
+}
+
+/// `[rebar]`: reinforcing bars carried by particles (docs/SCENES.md).
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RebarSpecFile {
+    /// Particles per axis in each cell a bar touches (default 4).
+    eta: Option<usize>,
+    #[serde(default)]
+    bars: Vec<BarSpecFile>,
+    #[serde(default)]
+    mats: Vec<MatSpecFile>,
+}
+
+/// `[[rebar.bars]]`: one straight bar.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct BarSpecFile {
+    material: String,
+    start: [f64; 3],
+    end: [f64; 3],
+    diameter: f64,
+    id: Option<usize>,
+}
+
+/// `[[rebar.mats]]`: two orthogonal layers of bars near a slab face.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct MatSpecFile {
+    material: String,
+    /// Axis normal to the face: "x", "y" or "z".
+    axis: String,
+    face: f64,
+    /// +1: the slab lies on the face's positive side; -1: on its negative side.
+    inward: f64,
+    cover: f64,
+    spacing: f64,
+    #[serde(default)]
+    offset: f64,
+    diameter: f64,
+    lo: [f64; 3],
+    hi: [f64; 3],
+    first_id: Option<usize>,
 }
 
 /// `[projectile]`: a rigid projectile (docs/SCENES.md).
@@ -508,6 +553,47 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                 return Err(at("projectile.filter_hz", format!("must be > 0, got {fh}")));
             }
             spec.filter_hz = fh;
+        }
+    }
+    if let Some(r) = &f.rebar {
+        let mat_id =
+            |sim: &Simulation, name: &str, what: String| sim.material_id(name).map_err(|e| at(&what, e.message));
+        let mut next_id = 0usize;
+        for (i, b) in r.bars.iter().enumerate() {
+            let what = format!("rebar.bars[{i}]");
+            let material = mat_id(&sim, &b.material, what.clone())?;
+            let id = b.id.unwrap_or(next_id);
+            next_id = id + 1;
+            let bar = crate::rebar::Bar { start: b.start, end: b.end, diameter: b.diameter, material, id };
+            sim.add_bar(bar).map_err(|e| at(&what, e.message))?;
+        }
+        for (i, m) in r.mats.iter().enumerate() {
+            let what = format!("rebar.mats[{i}]");
+            let material = mat_id(&sim, &m.material, what.clone())?;
+            let axis = match m.axis.as_str() {
+                "x" => 0,
+                "y" => 1,
+                "z" => 2,
+                other => return Err(at(&format!("{what}.axis"), format!("must be x, y or z, got '{other}'"))),
+            };
+            let mat = crate::rebar::Mat {
+                axis,
+                face: m.face,
+                inward: m.inward,
+                cover: m.cover,
+                spacing: m.spacing,
+                offset: m.offset,
+                diameter: m.diameter,
+                lo: m.lo,
+                hi: m.hi,
+                material,
+                first_id: m.first_id.unwrap_or(next_id),
+            };
+            let n = sim.add_rebar_mat(mat).map_err(|e| at(&what, e.message))?;
+            next_id = mat.first_id + n;
+        }
+        if let Some(eta) = r.eta {
+            sim.set_rebar_eta(eta).map_err(|e| at("rebar.eta", e.message))?;
         }
     }
     if !(f.run.end_time.is_finite() && f.run.end_time > 0.0) {

@@ -116,10 +116,21 @@ pub struct Simulation {
     pub wall_seconds: f64,
     /// The rigid projectile, if declared (`cel_projectile_set_*`, scene `[projectile]`).
     pub projectile: Option<ProjectileSpec>,
+    /// Reinforcing bars, if declared (`cel_rebar_add_*`, scene `[rebar]`).
+    pub rebar: Option<RebarSpec>,
     /// The communicator (a single serial rank unless `cel_sim_create_mpi` gave one).
     pub comm: std::sync::Arc<crate::comm::Comm>,
     /// Boxes per axis requested for the decomposition (None = automatic).
     pub decomposition: Option<[usize; 3]>,
+}
+
+/// Declared reinforcing bars.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RebarSpec {
+    /// The bars.
+    pub bars: Vec<crate::rebar::Bar>,
+    /// Particles per axis in each cell a bar touches (seed eta, default 4).
+    pub eta: usize,
 }
 
 /// A declared rigid projectile.
@@ -175,6 +186,7 @@ impl Simulation {
             outputs: Vec::new(),
             wall_seconds: 0.0,
             projectile: None,
+            rebar: None,
             comm: std::sync::Arc::new(crate::comm::Comm::serial()),
             decomposition: None,
         }
@@ -265,6 +277,45 @@ impl Simulation {
         self.need(Phase::Describing, "cel_projectile_set")?;
         let (samples, filter_hz) = self.projectile.as_ref().map_or((6, 1.0e4), |p| (p.samples, p.filter_hz));
         self.projectile = Some(ProjectileSpec { body, samples, filter_hz });
+        Ok(())
+    }
+
+    /// Declares a reinforcing bar (its material must be a Mie-Grueneisen solid that no region
+    /// fills: the material is carried by particles, not advected).
+    pub fn add_bar(&mut self, bar: crate::rebar::Bar) -> Result<()> {
+        self.need(Phase::Describing, "cel_rebar_add_bar")?;
+        bar.validate()?;
+        let m = self.materials.get(bar.material).ok_or_else(|| CelError::unknown("material id", bar.material))?;
+        if !matches!(m.model, Model::MieGruneisen(_)) {
+            return Err(CelError::arg(
+                "material",
+                format!(
+                    "cel_rebar_add_bar: bar material '{}' must be a Mie-Grueneisen solid (e.g. preset rebar-steel)",
+                    m.name
+                ),
+            ));
+        }
+        self.rebar.get_or_insert(RebarSpec { bars: Vec::new(), eta: 4 }).bars.push(bar);
+        Ok(())
+    }
+
+    /// Declares the bars of a rebar mat (two orthogonal layers); returns how many.
+    pub fn add_rebar_mat(&mut self, mat: crate::rebar::Mat) -> Result<usize> {
+        self.need(Phase::Describing, "cel_rebar_add_mat")?;
+        let bars = mat.bars()?;
+        for b in &bars {
+            self.add_bar(*b)?;
+        }
+        Ok(bars.len())
+    }
+
+    /// Particles per axis in each cell a bar touches (>= 2; default 4, as in the seed).
+    pub fn set_rebar_eta(&mut self, eta: usize) -> Result<()> {
+        self.need(Phase::Describing, "cel_rebar_set_eta")?;
+        if !(2..=16).contains(&eta) {
+            return Err(CelError::arg("eta", format!("must be 2..16 (seed Step 1: eta >= 2), got {eta}")));
+        }
+        self.rebar.get_or_insert(RebarSpec { bars: Vec::new(), eta: 4 }).eta = eta;
         Ok(())
     }
 
@@ -583,6 +634,9 @@ impl Simulation {
             flight.rear = rear;
             pc.flight = flight;
         }
+        if let Some(spec) = &self.rebar {
+            pool.install(|| self.seed_rebar(spec, &mut solver))?;
+        }
         pool.install(|| {
             solver.refresh_velocity0();
             solver.exchange_masses();
@@ -610,10 +664,61 @@ impl Simulation {
             internal_energy: solver.initial.internal_energy,
             total_energy: solver.initial.total_energy(),
             projectile: solver.projectile_row(&solver.initial),
+            bar_displacement: solver.rebar.as_ref().map(|r| r.max_displacement),
         });
         self.solver = Some(solver);
         self.pool = Some(pool);
         self.phase = Phase::Running;
+        Ok(())
+    }
+
+    /// Seeds the bars' particles (on the whole domain's grid, so every box holds the same list),
+    /// gives them the painted velocity, writes the rebar's cell state and removes the painted
+    /// material the bars displace.
+    fn seed_rebar(&self, spec: &RebarSpec, solver: &mut Solver) -> Result<()> {
+        use crate::kernels::particles;
+        if spec.bars.is_empty() {
+            return Ok(());
+        }
+        let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
+            CelError::state("cel_sim_initialize: rebar needs a void material (it fills the room a moving bar leaves)")
+        })?;
+        let mut fixed = vec![false; self.materials.len()];
+        for b in &spec.bars {
+            fixed[b.material] = true;
+        }
+        if let Some(r) = self.regions.iter().find(|r| fixed[r.material]) {
+            return Err(CelError::arg(
+                "material",
+                format!(
+                    "cel_sim_initialize: material '{}' carries rebar particles and cannot also fill a region \
+                     (declare a second material for that)",
+                    self.materials[r.material].name
+                ),
+            ));
+        }
+        let rho0: Vec<f64> = self.materials.iter().map(|m| m.model.reference_density().unwrap_or(0.0)).collect();
+        let p = crate::rebar::seed(&solver.global_grid, &spec.bars, spec.eta, &rho0)?;
+        if p.is_empty() {
+            return Err(CelError::arg("bar", "cel_sim_initialize: no bar lies inside the grid (no particle seeded)"));
+        }
+        let owned = solver.owned_faces();
+        for (m, (mf, &f)) in solver.fields.mats.iter_mut().zip(&fixed).enumerate() {
+            mf.carried = f;
+            mf.tension_floor = particles::tension_limit(&self.materials[m].strength);
+        }
+        let mut rb = particles::Rebar::new(&solver.grid, &solver.global_grid, p, fixed, void);
+        solver.refresh_velocity0();
+        particles::take_velocity(&solver.grid, &mut rb, &solver.fields.velocity0, &owned);
+        solver.rebar = Some(rb);
+        solver.share_particles();
+        let rb = solver.rebar.as_ref().unwrap();
+        let mats = &mut solver.fields.mats;
+        particles::deposit(&solver.grid, rb, mats);
+        particles::fill_remainder(&solver.grid, &rb.fixed, rb.void, &solver.models, mats, true);
+        if self.comm.is_root() {
+            log::info!("rebar: {} bars, {} particles (eta {})", spec.bars.len(), rb.particles.len(), spec.eta);
+        }
         Ok(())
     }
 
@@ -718,10 +823,11 @@ impl Simulation {
             dt_last: 0.0,
             dt_first: 0.0,
             initial: Totals::default(),
-            timers: [0.0; 11],
+            timers: [0.0; crate::driver::KERNELS.len()],
             sie_floor,
             energy_unbalanced: crate::exact::ExactSum::new(),
             projectile: None,
+            rebar: None,
             eos_fresh: false,
         };
         if let Some(ps) = &self.projectile {
@@ -988,6 +1094,7 @@ impl Simulation {
                     internal_energy: t.internal_energy,
                     total_energy: t.total_energy(),
                     projectile: solver.projectile_row(&t),
+                    bar_displacement: solver.rebar.as_ref().map(|r| r.max_displacement),
                 })
             } else {
                 None
@@ -1200,7 +1307,14 @@ impl Simulation {
                             if mf.vf_at(c) > 0.0 {
                                 let void_cell = f.mats.iter().any(|x| x.is_void() && x.vf_at(c) > 0.0);
                                 let (rho, e) = (mf.density[c], mf.sie[c]);
-                                crate::materials::eos_in_cell(&s.models[*m], rho, e, mf.history(c), void_cell).0
+                                crate::materials::eos_in_cell(
+                                    &s.models[*m],
+                                    rho,
+                                    e,
+                                    mf.history(c),
+                                    crate::materials::pressure_floor(mf, void_cell),
+                                )
+                                .0
                             } else {
                                 0.0
                             }
@@ -1277,13 +1391,31 @@ impl Simulation {
                 .zip(&data)
                 .map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values })
                 .collect();
-            crate::io::hdf5_fields::write(&dir.join(&file), time, cycle, [nodes[0], nodes[1], nodes[2]], cells, &fields)
+            let quantities: Vec<(&str, Vec<f64>)> = match &solver.rebar {
+                Some(r) => crate::rebar::QUANTITIES
+                    .iter()
+                    .map(|q| crate::rebar::quantity(&r.particles, q).map(|v| (*q, v)))
+                    .collect::<Result<_>>()?,
+                None => Vec::new(),
+            };
+            let particles: Vec<crate::io::hdf5_fields::NamedField> =
+                quantities.iter().map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
+            crate::io::hdf5_fields::write(
+                &dir.join(&file),
+                time,
+                cycle,
+                [nodes[0], nodes[1], nodes[2]],
+                cells,
+                &fields,
+                &particles,
+            )
         } else {
             Ok(())
         };
         comm.agree(written)?;
         self.outputs.retain(|r| r.file != file);
-        self.outputs.push(OutputRecord { time, cycle, file });
+        let particles = solver.rebar.as_ref().map_or(0, |r| r.particles.len() as u64);
+        self.outputs.push(OutputRecord { time, cycle, file, particles });
         if root {
             crate::io::atomic_write(&dir.join("fields.xmf"), crate::io::xdmf(&self.outputs, cells, &names).as_bytes())?;
             crate::io::atomic_write(&dir.join("history.csv"), crate::io::history_csv(&self.history).as_bytes())?;

@@ -20,7 +20,7 @@ fn steps(sim: &mut Simulation, n: u64) {
 /// The checkpoint bytes with the wall-clock timers zeroed.
 fn state_bytes(sim: &mut Simulation) -> Vec<u8> {
     sim.wall_seconds = 0.0;
-    sim.solver.as_mut().unwrap().timers = [0.0; 11];
+    sim.solver.as_mut().unwrap().timers = [0.0; cel3d::driver::KERNELS.len()];
     checkpoint::encode(sim).unwrap()
 }
 

@@ -79,12 +79,15 @@ fn spall_fails_the_concrete_at_one_flyer_thickness_from_the_rear_face() {
     assert_finite(&sim);
     let d = field(&sim, "damage");
     let p = field(&sim, "material_pressure/concrete");
-    let failed: Vec<usize> = (0..n).filter(|&i| d[i] >= 1.0).collect();
+    // failed: D = 1 up to the remap's mass-weighted mixing of the damage with a neighbour's
+    // (measured 2.3e-9 below 1 in the failed cell since the symplectic stress update); 1e-6
+    // leaves a tension limit T (1 - D) of 2.6 Pa, nothing a cell could hold
+    let failed: Vec<usize> = (0..n).filter(|&i| d[i] >= 1.0 - 1e-6).collect();
     assert!(!failed.is_empty(), "no cell reached D = 1 (max {})", d.iter().cloned().fold(0.0, f64::max));
     let xs: Vec<f64> = failed.iter().map(|&i| x[i]).collect();
     // the failed cells carry no tension (round-off of the unloading line allowed)
     for &i in &failed {
-        assert!(p[i] >= -1e-6, "tension {} Pa in failed cell {i}", p[i]);
+        assert!(p[i] >= -1e-6 * 2.55e6 - 1e-6, "tension {} Pa in failed cell {i}", p[i]);
     }
     // spall plane: a rectangular pulse of length 2 x 5 mm reaches full tension first at 5 mm
     // from the rear face (x = 47 mm); the pulse is elastic, and its numerical rise over a few

@@ -210,6 +210,28 @@ fn coarsest_forrestal_shot_is_bitwise_identical_on_1_to_4_ranks() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Rebar particles across box faces: the projectile striking a bar (10 mm cells, to 0.22 ms:
+/// 40 us of contact) gives the same fields, particles (`/particles/*` of the field files),
+/// history and summary on 1, 2, 3 and 4 ranks (every box holds every particle; each is updated
+/// by the box holding its centre and shared exactly).
+#[test]
+fn rebar_strike_is_bitwise_identical_on_1_to_4_ranks() {
+    let dir = scratch("rebar");
+    let s = scene(
+        &dir,
+        "scenes/rebar/projectile_strikes_bar.toml",
+        &[("end_time = 2.6e-4", "end_time = 2.2e-4"), ("every_time = 5.0e-5", "every_time = 1.1e-4")],
+    );
+    compare(
+        "projectile strikes bar, 10 mm cells",
+        &s,
+        &dir,
+        &["--cell", "0.01"],
+        &[(2, 1, Some("1x1x2")), (2, 1, Some("2x1x1")), (3, 1, None), (4, 1, Some("2x2x1")), (2, 2, None)],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A 2-rank run checkpointed (one file per rank) and restarted on 2 ranks continues bit for
 /// bit: the restarted run's fields, history and summary equal the uninterrupted run's.
 #[test]

@@ -168,7 +168,7 @@ fn two_handles_in_two_threads_match_runs_alone() {
             sim.step(f64::INFINITY).unwrap();
         }
         sim.wall_seconds = 0.0;
-        sim.solver.as_mut().unwrap().timers = [0.0; 11];
+        sim.solver.as_mut().unwrap().timers = [0.0; cel3d::driver::KERNELS.len()];
         cel3d::checkpoint::encode(&sim).unwrap()
     }
     let cases = [("scenes/validation/taylor_42crmo4.toml", 60), ("scenes/verification/sod.toml", 200)];

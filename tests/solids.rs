@@ -115,3 +115,49 @@ fn taylor_bar_42crmo4_final_shape() {
     assert!((len / 26.52e-3 - 1.0).abs() <= 0.03, "length {len}");
     assert!((foot / 11.15e-3 - 1.0).abs() <= 0.05, "foot {foot}");
 }
+
+/// A steel bar at rest in void stays at rest: round-off must not grow. Before the stress rate
+/// was taken from the end-of-step velocity (`strength::update`), the velocity-stress update
+/// amplified every elastic mode by sqrt(1 + (omega dt)^2 / 2) per step and this bar reached
+/// 19 m/s after 650 steps from 5e-14 m/s. Asserted: below 1e-9 m/s after 700 steps (round-off
+/// of the 1e-14 m/s start level, with room for its linear accumulation).
+#[test]
+fn steel_at_rest_stays_at_rest() {
+    use cel3d::materials::Material;
+    use cel3d::mesh::Axis;
+    use cel3d::regions::Shape;
+    use cel3d::sim::{Region, Simulation, Thermo};
+    let (n, nz, h) = (24, 3, 0.01);
+    let mut s = Simulation::new();
+    s.threads = 1;
+    for a in 0..3 {
+        let cells = if a == 2 { nz } else { n };
+        s.set_axis(a, Axis::uniform(0.0, cells as f64 * h, cells).unwrap()).unwrap();
+    }
+    let void = s.add_material(Material::void("void").unwrap()).unwrap();
+    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
+    s.add_region(Region {
+        material: void,
+        shape: Shape::All,
+        density: 0.0,
+        thermo: Thermo::Sie(0.0),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
+    s.add_region(Region {
+        material: steel,
+        shape: Shape::Cylinder { base: [0.07, 0.07, 0.0], axis: [0.0, 0.0, 0.03], radius: 0.015 },
+        density: 7860.0,
+        thermo: Thermo::Sie(0.0),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
+    s.initialize().unwrap();
+    for _ in 0..700 {
+        s.step(f64::INFINITY).unwrap();
+    }
+    let u = &s.running("t").unwrap().fields.velocity0;
+    let m = u.iter().flatten().fold(0.0f64, |a, &b| a.max(b.abs()));
+    println!("largest speed after 700 steps: {m:.3e} m/s");
+    assert!(m < 1e-9, "a bar at rest moves at {m:e} m/s");
+}

@@ -289,7 +289,7 @@ pub unsafe extern "C" fn cel_material_set_priority(sim: *mut cel_sim, material: 
     })
 }
 
-fn material_arg(s: &Simulation, id: i32) -> Result<usize> {
+pub(crate) fn material_arg(s: &Simulation, id: i32) -> Result<usize> {
     if id < 0 || id as usize >= s.materials.len() {
         return Err(CelError::new(
             Status::ErrUnknown,

@@ -16,6 +16,7 @@ pub mod field;
 pub mod log;
 pub mod mpi;
 pub mod projectile;
+pub mod rebar;
 pub mod sim;
 pub mod verify;
 

@@ -1,5 +1,6 @@
 //! HDF5 field file: `/mesh/{x,y,z}_nodes` (m), `/cells/<name>` of shape (nz, ny, nx), x fastest,
-//! root attributes `time` (s) and `cycle`. System libhdf5 through the `hdf5-metno` crate.
+//! root attributes `time` (s) and `cycle`; with rebar, `/particles/<quantity>` (one value per
+//! particle) and `/particles/xyz` (n x 3 centres, m). System libhdf5 through the `hdf5-metno` crate.
 
 use std::path::Path;
 
@@ -22,6 +23,7 @@ pub fn write(
     nodes: [&[f64]; 3],
     cells: [usize; 3],
     fields: &[NamedField],
+    particles: &[NamedField],
 ) -> Result<()> {
     let tmp = super::tmp_name(path);
     let io = |e: hdf5::Error| CelError::io(path, e);
@@ -54,6 +56,22 @@ pub fn write(
             let ds = g.new_dataset::<f64>().shape((cells[2], cells[1], cells[0])).create(leaf).map_err(io)?;
             ds.write_raw(fld.values).map_err(io)?;
         }
+        if !particles.is_empty() {
+            let g = f.create_group("particles").map_err(io)?;
+            for q in particles {
+                g.new_dataset::<f64>()
+                    .shape(q.values.len())
+                    .create(q.name)
+                    .map_err(io)?
+                    .write_raw(q.values)
+                    .map_err(io)?;
+            }
+            let find = |n: &str| particles.iter().find(|q| q.name == n).map(|q| q.values);
+            if let (Some(x), Some(y), Some(z)) = (find("x"), find("y"), find("z")) {
+                let xyz: Vec<f64> = (0..x.len()).flat_map(|i| [x[i], y[i], z[i]]).collect();
+                g.new_dataset::<f64>().shape((x.len(), 3)).create("xyz").map_err(io)?.write_raw(&xyz).map_err(io)?;
+            }
+        }
         f.flush().map_err(io)?;
     }
     std::fs::rename(&tmp, path).map_err(|e| CelError::io(path, e))
@@ -68,6 +86,7 @@ pub fn write(
     _nodes: [&[f64]; 3],
     _cells: [usize; 3],
     _fields: &[NamedField],
+    _particles: &[NamedField],
 ) -> Result<()> {
     Err(CelError::new(
         crate::error::Status::ErrNotBuilt,

@@ -67,6 +67,9 @@ pub struct HistoryRow {
     pub total_energy: f64,
     /// Projectile columns, when the scene has one.
     pub projectile: Option<ProjectileRow>,
+    /// Largest rebar particle displacement from its seeding position (m), when the scene has
+    /// bars.
+    pub bar_displacement: Option<f64>,
 }
 
 /// The projectile's part of a history row (SI; directions in the world frame).
@@ -102,6 +105,10 @@ pub fn history_csv(rows: &[HistoryRow]) -> String {
 deceleration_filtered_m_s2,deceleration_filtered_g,depth_m,force_x_N,force_y_N,force_z_N,projectile_kinetic_energy_J,\
 total_momentum_along_flight_kg_m_s";
     }
+    let with_bars = rows.iter().any(|r| r.bar_displacement.is_some());
+    if with_bars {
+        s += ",max_bar_displacement_m";
+    }
     s.push('\n');
     for r in rows {
         s += &format!(
@@ -130,6 +137,9 @@ total_momentum_along_flight_kg_m_s";
                 p.total_momentum
             );
         }
+        if with_bars {
+            s += &format!(",{:.10e}", r.bar_displacement.unwrap_or(0.0));
+        }
         s.push('\n');
     }
     s
@@ -144,6 +154,8 @@ pub struct OutputRecord {
     pub cycle: u64,
     /// File name relative to the output directory.
     pub file: String,
+    /// Rebar particles written in it (`/particles`; 0: none).
+    pub particles: u64,
 }
 
 /// XDMF (v3) temporal collection over structured rectilinear grids (`3DRectMesh` with
@@ -182,7 +194,28 @@ pub fn xdmf(records: &[OutputRecord], cells: [usize; 3], fields: &[String]) -> S
         }
         s += "      </Grid>\n";
     }
-    s += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+    s += "    </Grid>\n";
+    // the rebar particles: a second temporal series of polyvertex grids (ParaView shows it as
+    // a second block, the bars bending)
+    if records.iter().any(|r| r.particles > 0) {
+        s += "    <Grid Name=\"rebar\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+        for r in records.iter().filter(|r| r.particles > 0) {
+            let n = r.particles;
+            s += &format!(
+                "      <Grid Name=\"rebar_{}\" GridType=\"Uniform\">\n        <Time Value=\"{:.10e}\"/>\n        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{n}\"/>\n        <Geometry GeometryType=\"XYZ\">\n          <DataItem Dimensions=\"{n} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/particles/xyz</DataItem>\n        </Geometry>\n",
+                r.cycle, r.time, r.file
+            );
+            for q in crate::rebar::QUANTITIES {
+                s += &format!(
+                    "        <Attribute Name=\"{q}\" AttributeType=\"Scalar\" Center=\"Node\">\n          <DataItem Dimensions=\"{n}\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/particles/{q}</DataItem>\n        </Attribute>\n",
+                    r.file
+                );
+            }
+            s += "      </Grid>\n";
+        }
+        s += "    </Grid>\n";
+    }
+    s += "  </Domain>\n</Xdmf>\n";
     s
 }
 

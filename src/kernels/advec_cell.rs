@@ -95,6 +95,7 @@ pub fn fluxes(
     grid: &Grid,
     dir: usize,
     groups: &[Vec<usize>],
+    fixed: &[bool],
     mats: &[MaterialFields],
     vol_flux: &[f64],
     pre: &[f64],
@@ -151,6 +152,14 @@ pub fn fluxes(
                         let take = left.min(gcap);
                         distribute(take, grp, &weight, &cap, &mut share);
                         left -= take;
+                    }
+                    // particle-carried materials keep their share: their motion is the
+                    // particles' (kernels::particles), and the cell volume they leave is
+                    // what the void fills
+                    for (m, s) in share.iter_mut().enumerate().take(nmat) {
+                        if fixed.get(m) == Some(&true) {
+                            *s = 0.0;
+                        }
                     }
                 } else {
                     share[0] = flux.abs();
@@ -210,6 +219,7 @@ pub fn fluxes(
 pub fn update(
     grid: &Grid,
     dir: usize,
+    fixed: &[bool],
     mats: &mut [MaterialFields],
     mat_flux: &[MaterialFlux],
     pre: &[f64],
@@ -263,7 +273,7 @@ pub fn update(
                     // residue at vf 4e-20 with density 8e-14 kg/m^3, energy 9e18 J/kg and
                     // damage -9e15, whose HJC pressure of 4e51 Pa broke the 250 m/s
                     // Forrestal run)
-                    if is_void[m] {
+                    if is_void[m] || fixed.get(m) == Some(&true) {
                         continue;
                     }
                     let fl = &mat_flux[m];
@@ -368,7 +378,7 @@ mod tests {
             let mut mats = vec![solid, void];
             let (pre, post) = (vec![v; nc], vec![v; nc]);
             let mut cell_mass = vec![0.0; nc];
-            update(&g, 0, &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
+            update(&g, 0, &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
             if flushed {
                 assert_eq!((mats[0].vf[c], mats[0].density[c], mats[0].sie[c]), (0.0, 0.0, 0.0));
                 assert_eq!(mats[1].vf[c], 1.0);

@@ -370,7 +370,9 @@ pub fn exclude(
     let mut dens = Vec::new();
     let mut sies = Vec::new();
     let mut hists = Vec::new();
+    let mut carried = Vec::new();
     for mf in mats.iter_mut() {
+        carried.push(mf.carried);
         let MaterialFields { vf, density, sie, extra, .. } = mf;
         vfs.push(Out::new(vf));
         dens.push(Out::opt(density));
@@ -389,15 +391,22 @@ pub fn exclude(
                 if fv >= phi {
                     continue;
                 }
-                let target = 1.0 - fv;
-                let want = 1.0 - phi;
+                // particle-carried rebar is not squeezed here (its place is its particles'):
+                // it counts as target that stays
+                let fixed: f64 = (0..carried.len()).filter(|&m| carried[m]).map(|m| vfs[m].get(c)).sum();
+                let target = 1.0 - fv - fixed;
+                let want = 1.0 - phi - fixed;
+                if want <= 0.0 || target <= 0.0 {
+                    acc[1].add((target + fixed - (1.0 - phi)).max(0.0) * grid.volume(i, j, k));
+                    continue;
+                }
                 // at most halve the target's volume per step, and compress no solid beyond
                 // 1.2 times its reference density: target trapped inside the body is left
                 // there (reported as embedded) rather than squeezed to unbounded pressure
                 let mut scale = (want / target).max(0.5);
                 for (m, d) in dens.iter().enumerate() {
                     if let (Some(d), Some(r0)) = (d, models[m].reference_density()) {
-                        if vfs[m].get(c) > 0.0 {
+                        if vfs[m].get(c) > 0.0 && !carried[m] {
                             scale = scale.max((d.get(c) / (1.2 * r0)).min(1.0));
                         }
                     }
@@ -409,7 +418,7 @@ pub fn exclude(
                 for (m, d) in dens.iter().enumerate() {
                     if let Some(d) = d {
                         let f = vfs[m].get(c);
-                        if f > 0.0 {
+                        if f > 0.0 && !carried[m] {
                             // the compression work (trapezoidal p dV) goes into the material's
                             // internal energy, so what it later gives back was paid for
                             let e_o = sies[m].as_ref().unwrap();
@@ -428,7 +437,7 @@ pub fn exclude(
                     }
                 }
                 let new_target = target * scale;
-                vfs[void].set(c, 1.0 - new_target);
+                vfs[void].set(c, 1.0 - new_target - fixed);
                 acc[0].add((target - new_target) * v);
                 acc[1].add((new_target - want).max(0.0) * v);
             }

@@ -36,7 +36,13 @@ pub fn update(
                 if f <= 0.0 {
                     continue;
                 }
-                let (pm, c2) = eos_in_cell(&models[m], mf.density[c], mf.sie[c], mf.history(c), void_cell);
+                let (pm, c2) = eos_in_cell(
+                    &models[m],
+                    mf.density[c],
+                    mf.sie[c],
+                    mf.history(c),
+                    crate::materials::pressure_floor(mf, void_cell),
+                );
                 rho += f * mf.density[c];
                 p += f * pm;
                 if f < crate::materials::VF_DUST {

@@ -10,6 +10,7 @@ pub mod eos;
 pub mod flux_calc;
 pub mod halo;
 pub mod hourglass;
+pub mod particles;
 pub mod pdv;
 pub mod strength;
 pub mod summary;

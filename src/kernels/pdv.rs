@@ -52,13 +52,13 @@ fn half_pressure(
     dvm: f64,
     mass: f64,
     wq: f64,
-    void_cell: bool,
+    floor: f64,
 ) -> f64 {
-    let (p, _) = eos_in_cell(model, rho, sie, hist, void_cell);
+    let (p, _) = eos_in_cell(model, rho, sie, hist, floor);
     let mm = f * rho * v;
     let e = sie + work(p, dvm, mm, mass, wq);
     let rho_h = mm / (f * v + dvm);
-    eos_in_cell(model, rho_h, e, hist, void_cell).0
+    eos_in_cell(model, rho_h, e, hist, floor).0
 }
 
 /// True if the cell holds free void (void beyond the rigid projectile's share `occ`).
@@ -126,8 +126,12 @@ pub fn predict(
     let mut sies: Vec<&[f64]> = Vec::new();
     let mut hists = Vec::new();
     let mut halves = Vec::new();
+    let mut carry = Vec::new();
+    let mut carry_void = Vec::new();
     for mf in mats.iter_mut() {
-        let MaterialFields { vf, density, sie, extra, half_pressure } = mf;
+        carry.push(crate::materials::pressure_floor(mf, false));
+        carry_void.push(crate::materials::pressure_floor(mf, true));
+        let MaterialFields { vf, density, sie, extra, half_pressure, .. } = mf;
         voids.push(density.is_empty());
         vfs.push(vf);
         dens.push(density);
@@ -174,7 +178,7 @@ pub fn predict(
                     share[m] * dvt,
                     mass,
                     wq,
-                    void_cell,
+                    if void_cell { carry_void[m] } else { carry[m] },
                 );
                 halves[m].as_ref().unwrap().set(c, pm);
                 p += factor * f[m] * pm;

@@ -201,6 +201,12 @@ pub fn update(
                 }
                 let e = sie_o.get(c) + dt * work / density[c];
                 sie_o.set(c, e);
+                // the stress rate from the end-of-step velocity: the forces of this step used
+                // the old stress, so a time-centred rate would make the velocity-stress update
+                // amplify every elastic mode by sqrt(1 + (omega dt)^2 / 2) per step (measured:
+                // a steel block at rest grew round-off to 10 m/s in 600 steps); with the
+                // end-of-step rate it is the symplectic Euler pair, neutrally stable under CFL
+                let g = gradient(grid, v1, v1, i, j, k);
                 let (trial, rate) = trial_stress(s, &g, dt, g_mod);
                 let ep = ex[PLASTIC_STRAIN].get(c);
                 let (t, dep) = if let Strength::Hjc(h) = &model {

@@ -1,0 +1,646 @@
+//! Rebar particles coupled to the Eulerian cells (seed section 3, Steps 2-4; docs/DESIGN.md,
+//! "Rebar particles").
+//!
+//! * `update` (after the Lagrangian phase of the cells): each particle takes the cells' velocity
+//!   and velocity gradient at its position by overlap-volume weighting (seed Eq. 23; the
+//!   velocity from the node control volumes of the staggered grid, the gradient, the artificial
+//!   viscosity from the cells), updates its own density (volume change), Mie-Grueneisen energy
+//!   and pressure (trapezoidal p dV) and deviatoric stress (Jaumann rate, radial return), and
+//!   moves with the time-centred velocity (seed Eq. 24).
+//! * The remap does not advect particle-carried materials (`advec_cell::fluxes` drops their
+//!   share of every face volume), so a bar neither diffuses nor is smeared.
+//! * `redeposit` (after the remap): the rebar's mass, momentum, energy, stress and volume are
+//!   shared into the cells by overlap volume at the particles' new positions (seed Eqs. 25-26);
+//!   the nodes' velocities take the momentum that moved with the rebar mass (so total momentum
+//!   is conserved to round-off); the other materials then fill only what the rebar leaves
+//!   (`fill_remainder`: void first, then compression with its p dV work), so fractions sum to 1
+//!   and nothing embeds in a bar.
+
+use crate::error::{CelError, Result, Status};
+use crate::fields::MaterialFields;
+use crate::kernels::halo::{Boundaries, BoundaryKind};
+use crate::kernels::strength::{PLASTIC_STRAIN, gradient, radial_return, trial_stress};
+use crate::materials::{Model, Strength};
+use crate::mesh::Grid;
+use crate::rebar::{Particles, overlaps_in};
+
+/// Padded cell ranges a particle may touch in this box: the cells inside the domain (across an
+/// internal face the neighbouring box's cells in the ghost layers, so deposits there equal the
+/// neighbour's own).
+pub fn cell_ranges(grid: &Grid) -> [std::ops::Range<usize>; 3] {
+    std::array::from_fn(|d| grid.domain_cells(d))
+}
+
+/// Where a particle's centre may go: its influence domain stays inside the domain, so no mass
+/// leaves through a face (a bar reaching an outflow face is held there).
+pub fn limits(global: &Grid) -> [[f64; 2]; 3] {
+    std::array::from_fn(|d| {
+        let r = global.irange(d);
+        [global.nodes[d][r.start], global.nodes[d][r.end]]
+    })
+}
+
+/// True if the box with faces `owned` (m) updates the particle centred at `x`: the centre is in
+/// [low face, high face), the domain's high face included.
+#[inline]
+pub fn owns(x: [f64; 3], owned: &[[f64; 2]; 3], limits: &[[f64; 2]; 3]) -> bool {
+    (0..3).all(|d| x[d] >= owned[d][0] && (x[d] < owned[d][1] || owned[d][1] >= limits[d][1]))
+}
+
+/// The particle arrays `update` changes (centres, velocities, density, energy, stress, plastic
+/// strain), for sharing the owners' results between boxes.
+pub fn state_arrays(p: &mut Particles) -> Vec<&mut Vec<f64>> {
+    let Particles { position, velocity, density, sie, stress, plastic_strain, .. } = p;
+    let mut v: Vec<&mut Vec<f64>> = position.iter_mut().chain(velocity.iter_mut()).collect();
+    v.extend([density, sie]);
+    v.extend(stress.iter_mut());
+    v.push(plastic_strain);
+    v
+}
+
+/// Tension limit of particle-carried steel in units of its flow stress: the mean stress at
+/// which ductile spall (void growth) sets in is about twice the flow stress; beyond it the
+/// pressure stays at -2 Y and the bar's volume grows without more tension (as HJC holds its
+/// tension limit). Without a limit the Mie-Grueneisen tension branch kept pulling: a bar
+/// wrapped round a projectile nose was stretched to 6% of its density at -160 GPa.
+pub const TENSION_LIMIT: f64 = 2.0;
+
+/// The tension limit (lowest pressure, Pa) of particle-carried steel of strength `s`.
+pub fn tension_limit(s: &Strength) -> f64 {
+    match s {
+        Strength::None => f64::NEG_INFINITY,
+        s => -TENSION_LIMIT * s.yield_stress(0.0, 0.0, 0.0),
+    }
+}
+
+/// Rebar state of a running solver.
+#[derive(Clone, Debug)]
+pub struct Rebar {
+    /// The particles (every rank holds all of them).
+    pub particles: Particles,
+    /// Per material: carried by particles (not advected).
+    pub fixed: Vec<bool>,
+    /// The void material.
+    pub void: usize,
+    /// Domain faces per axis, m.
+    pub limits: [[f64; 2]; 3],
+    /// Particle centres at the start of the step (work array).
+    pub before: [Vec<f64>; 3],
+    /// Per material: the carried material's cell density at the start of the step (work
+    /// array; empty for the others), kg/m^3.
+    pub density_before: Vec<Vec<f64>>,
+    /// Rebar mass moved into each node by the step's particle motion (work array, zero
+    /// between calls), kg.
+    pub node_mass_change: Vec<f64>,
+    /// Rebar momentum moved into each node (work array, zero between calls), kg m/s.
+    pub node_momentum_change: [Vec<f64>; 3],
+    /// Compression work `fill_remainder` did on the other materials, J (not paid by anyone:
+    /// the coupling's energy gap, reported).
+    pub exclusion_work: f64,
+    /// Largest particle displacement from its seeding position, m.
+    pub max_displacement: f64,
+    /// Largest particle plastic strain.
+    pub max_plastic_strain: f64,
+}
+
+impl Rebar {
+    /// The coupled state for `particles` of the `fixed` materials.
+    pub fn new(grid: &Grid, global: &Grid, particles: Particles, fixed: Vec<bool>, void: usize) -> Rebar {
+        let n = grid.node_len();
+        let density_before = fixed.iter().map(|&f| if f { vec![0.0; grid.cell_len()] } else { Vec::new() }).collect();
+        Rebar {
+            density_before,
+            before: std::array::from_fn(|d| particles.position[d].clone()),
+            particles,
+            fixed,
+            void,
+            limits: limits(global),
+            node_mass_change: vec![0.0; n],
+            node_momentum_change: std::array::from_fn(|_| vec![0.0; n]),
+            exclusion_work: 0.0,
+            max_displacement: 0.0,
+            max_plastic_strain: 0.0,
+        }
+    }
+}
+
+/// Overlap-volume average over the `dual` (node) or cell volumes around particle `n`.
+#[inline]
+fn average<const K: usize>(
+    grid: &Grid,
+    ranges: &[std::ops::Range<usize>; 3],
+    p: &Particles,
+    n: usize,
+    dual: bool,
+    mut value: impl FnMut(usize) -> [f64; K],
+) -> [f64; K] {
+    let (ov, m) = overlaps_in(grid, ranges, p.centre(n), p.edges(n), dual);
+    let mut sum = [0.0; K];
+    let mut vol = 0.0;
+    for &(c, v) in &ov[..m] {
+        let q = value(c);
+        for (s, x) in sum.iter_mut().zip(q) {
+            *s += v * x;
+        }
+        vol += v;
+    }
+    if vol > 0.0 {
+        for s in &mut sum {
+            *s /= vol;
+        }
+    }
+    sum
+}
+
+/// The node index ranges whose control volumes a particle may touch (the nodes of `cells`).
+fn node_ranges(cells: &[std::ops::Range<usize>; 3]) -> [std::ops::Range<usize>; 3] {
+    cells.clone()
+}
+
+/// The particles' Lagrangian step (see the module notes): velocity and velocity gradient from
+/// the cells, density, energy, pressure and deviatoric stress updated, centres moved. `q` is
+/// the cells' artificial viscosity per face direction. Particles whose centre is outside
+/// `owned` (this box's interior faces, m) are left to their owner. Fails on a state that is not
+/// finite or a volume that inverts, naming the particle, its bar and the field.
+#[allow(clippy::too_many_arguments)]
+pub fn update(
+    grid: &Grid,
+    dt: f64,
+    cycle: u64,
+    models: &[Model],
+    strengths: &[Strength],
+    v0: &[Vec<f64>; 3],
+    v1: &[Vec<f64>; 3],
+    q: &[Vec<f64>; 3],
+    mats: &[MaterialFields],
+    occupied: &[f64],
+    owned: &[[f64; 2]; 3],
+    rebar: &mut Rebar,
+) -> Result<()> {
+    let cells = cell_ranges(grid);
+    let nodes = node_ranges(&cells);
+    let lim = rebar.limits;
+    let before_density = &rebar.density_before;
+    let p = &mut rebar.particles;
+    for d in 0..3 {
+        rebar.before[d].copy_from_slice(&p.position[d]);
+    }
+    for n in 0..p.len() {
+        let x = p.centre(n);
+        if !owns(x, owned, &lim) {
+            continue;
+        }
+        // the cells' velocity at the particle (node control volumes) at both ends of the step
+        let u =
+            average::<6>(grid, &nodes, p, n, true, |c| [v0[0][c], v0[1][c], v0[2][c], v1[0][c], v1[1][c], v1[2][c]]);
+        let stride = grid.cstride();
+        let gq = average::<21>(grid, &cells, p, n, false, |c| {
+            let k = c / stride[2];
+            let j = (c % stride[2]) / stride[1];
+            let i = c % stride[1];
+            let g = gradient(grid, v0, v1, i, j, k);
+            let h = gradient(grid, v1, v1, i, j, k);
+            [
+                g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c],
+                q[2][c], h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2],
+            ]
+        });
+        // time-centred gradient for the volume change and the work; the end-of-step one for the
+        // stress rate (see `strength::update`: the symplectic pair is neutrally stable)
+        let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
+        let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
+        let m = p.material[n];
+        let (rho, e) = (p.density[n], p.sie[n]);
+        // The volume change: where a cell holds the bar with another material and void (a
+        // crack opening next to the bar) or the projectile, the rebar's own from the cells'
+        // Lagrangian phase, which gives a mixed cell's volume change to the void (and the
+        // projectile's room) first (`pdv::strain_shares`), so the bar is not stretched with
+        // the opening concrete or the flow around the nose; elsewhere (the bar alone, the
+        // bar with void around it, the bar in intact concrete: all move with the same node
+        // velocities) the divergence of the cells' velocity at the particle.
+        let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
+        let dil = average::<1>(grid, &cells, p, n, false, |c| {
+            let occ = occupied.get(c).copied().unwrap_or(0.0);
+            let crack = rho_then[c] > 0.0
+                && rho_now[c] > 0.0
+                && (occ > 0.0
+                    || (mats.iter().any(|x| x.is_void() && x.vf[c] > 0.0)
+                        && mats.iter().any(|x| !x.is_void() && !x.carried && x.vf[c] > 0.0)));
+            if crack {
+                [rho_then[c] / rho_now[c]]
+            } else {
+                let k = c / stride[2];
+                let j = (c % stride[2]) / stride[1];
+                let i = c % stride[1];
+                let g = gradient(grid, v0, v1, i, j, k);
+                [1.0 + dt * (g[0][0] + g[1][1] + g[2][2])]
+            }
+        });
+        let dilation = dil[0];
+        let fail = |field: &str, v: f64| {
+            CelError::new(
+                Status::ErrUnstable,
+                format!(
+                    "unstable at cycle {cycle}: rebar particle {n} (bar {}) at ({:.4e}, {:.4e}, {:.4e}) m: field '{field}' = {v:e}",
+                    p.bar[n], x[0], x[1], x[2]
+                ),
+            )
+        };
+        if !(dilation > 0.0) {
+            return Err(fail("volume ratio", dilation));
+        }
+        let rho1 = rho / dilation;
+        let dvs = 1.0 / rho1 - 1.0 / rho;
+        let s: [f64; 6] = std::array::from_fn(|c| p.stress[c][n]);
+        let full = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
+        let mut dev = 0.0;
+        for a in 0..3 {
+            for b in 0..3 {
+                dev += full[a][b] * g[a][b];
+            }
+        }
+        // viscous work per unit mass: each face direction's q on its normal strain
+        let wq = dt * (gq[9] * g[0][0] + gq[10] * g[1][1] + gq[11] * g[2][2]) / rho;
+        let dev = dt * dev / rho;
+        let hist = (0.0, 0.0);
+        let floor = tension_limit(&strengths[m]);
+        let p0 = crate::materials::eos(&models[m], rho, e, hist).0.max(floor);
+        let e_pred = e - p0 * dvs - wq + dev;
+        let p1 = crate::materials::eos(&models[m], rho1, e_pred, hist).0.max(floor);
+        let e1 = e - 0.5 * (p0 + p1) * dvs - wq + dev;
+        let shear = strengths[m].shear_modulus();
+        if shear > 0.0 {
+            let (trial, rate) = trial_stress(s, &g_end, dt, shear);
+            let ep = p.plastic_strain[n];
+            let (t, dep) = radial_return(trial, strengths[m].yield_stress(ep, rate, e1), shear);
+            for (c, v) in t.iter().enumerate() {
+                p.stress[c][n] = *v;
+            }
+            p.plastic_strain[n] = ep + dep;
+        }
+        p.density[n] = rho1;
+        p.sie[n] = e1;
+        for d in 0..3 {
+            p.velocity[d][n] = u[3 + d];
+            let half = 0.5 * p.size[d][n];
+            let to = x[d] + dt * 0.5 * (u[d] + u[3 + d]);
+            p.position[d][n] = to.clamp(lim[d][0] + half, lim[d][1] - half);
+        }
+        for (field, v) in [
+            ("density", rho1),
+            ("specific_internal_energy", e1),
+            ("position", p.position[0][n] + p.position[1][n] + p.position[2][n]),
+        ] {
+            if !v.is_finite() {
+                return Err(fail(field, v));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Sets the velocity of every particle this box owns to the nodes' velocity at it (seed Eq. 23),
+/// at initialisation.
+pub fn take_velocity(grid: &Grid, rebar: &mut Rebar, vel: &[Vec<f64>; 3], owned: &[[f64; 2]; 3]) {
+    let nodes = node_ranges(&cell_ranges(grid));
+    let lim = rebar.limits;
+    let p = &mut rebar.particles;
+    for n in 0..p.len() {
+        if owns(p.centre(n), owned, &lim) {
+            let u = average::<3>(grid, &nodes, p, n, true, |c| [vel[0][c], vel[1][c], vel[2][c]]);
+            for d in 0..3 {
+                p.velocity[d][n] = u[d];
+            }
+        }
+    }
+}
+
+/// Keeps the particles out of the rigid projectile: a particle whose centre the step moved
+/// inside the body (`inside(x)` < 0: the signed distance, m) is put back on its surface along
+/// the distance's gradient (the body's outward normal). Only the centres of the particles
+/// `moved` (the box's own) are changed. Returns how many were moved.
+pub fn keep_out(p: &mut Particles, moved: impl Fn(usize) -> bool, inside: impl Fn([f64; 3]) -> f64) -> usize {
+    let mut count = 0;
+    for n in 0..p.len() {
+        let x = p.centre(n);
+        let sd = inside(x);
+        if !(sd < 0.0) || !moved(n) {
+            continue;
+        }
+        let h = 1e-3 * p.size[0][n].min(p.size[1][n]).min(p.size[2][n]);
+        let mut g = [0.0; 3];
+        for d in 0..3 {
+            let (mut a, mut b) = (x, x);
+            a[d] += h;
+            b[d] -= h;
+            g[d] = (inside(a) - inside(b)) / (2.0 * h);
+        }
+        let len = (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt();
+        if len > 0.0 {
+            for d in 0..3 {
+                p.position[d][n] = x[d] - sd * g[d] / len;
+            }
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Calls `f(particle, cell, share)` for every overlap of every particle centred at `at` with the
+/// cells of `ranges`; `share` is V_f / V_p (seed Eqs. 25-26).
+fn for_shares(
+    grid: &Grid,
+    ranges: &[std::ops::Range<usize>; 3],
+    p: &Particles,
+    at: &[Vec<f64>; 3],
+    mut f: impl FnMut(usize, usize, f64),
+) {
+    for n in 0..p.len() {
+        let x = [at[0][n], at[1][n], at[2][n]];
+        let (ov, m) = overlaps_in(grid, ranges, x, p.edges(n), false);
+        let vp = p.volume(n);
+        for &(c, v) in &ov[..m] {
+            f(n, c, v / vp);
+        }
+    }
+}
+
+/// Writes the particle-carried materials' cell state from the particles at their current
+/// positions (seed Eqs. 25-26): volume fraction = deposited material volume / cell volume,
+/// density = deposited mass / deposited volume, energy and plastic strain per unit mass,
+/// deviatoric stress per unit volume.
+pub fn deposit(grid: &Grid, rebar: &Rebar, mats: &mut [MaterialFields]) {
+    let ranges = cell_ranges(grid);
+    let Rebar { particles: p, fixed, .. } = rebar;
+    for (m, mf) in mats.iter_mut().enumerate() {
+        if !fixed[m] {
+            continue;
+        }
+        for a in [&mut mf.vf, &mut mf.density, &mut mf.sie] {
+            a.fill(0.0);
+        }
+        for a in &mut mf.extra {
+            a.fill(0.0);
+        }
+    }
+    for_shares(grid, &ranges, p, &p.position, |n, c, w| {
+        let mf = &mut mats[p.material[n]];
+        let (m, v) = (w * p.mass[n], w * p.material_volume(n));
+        mf.vf[c] += v;
+        mf.density[c] += m;
+        mf.sie[c] += m * p.sie[n];
+        if !mf.extra.is_empty() {
+            for q in 0..6 {
+                mf.extra[q][c] += v * p.stress[q][n];
+            }
+            mf.extra[PLASTIC_STRAIN][c] += m * p.plastic_strain[n];
+        }
+    });
+    let cs = grid.cstride();
+    for (m, mf) in mats.iter_mut().enumerate() {
+        if !fixed[m] {
+            continue;
+        }
+        for k in ranges[2].clone() {
+            for j in ranges[1].clone() {
+                for i in ranges[0].clone() {
+                    let c = i + j * cs[1] + k * cs[2];
+                    let (vol, mass) = (mf.vf[c], mf.density[c]);
+                    if mass <= 0.0 {
+                        continue;
+                    }
+                    // a fraction above 1 (particles pressed into each other) is clamped and
+                    // its mass kept in the cell at the higher density
+                    let v = grid.volume(i, j, k);
+                    mf.vf[c] = (vol / v).min(1.0);
+                    mf.density[c] = if vol > v { mass / v } else { mass / vol };
+                    mf.sie[c] /= mass;
+                    if !mf.extra.is_empty() {
+                        for q in 0..6 {
+                            mf.extra[q][c] /= vol;
+                        }
+                        mf.extra[PLASTIC_STRAIN][c] /= mass;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One axis of a particle's share of the node masses: the node mass is 1/8 of each cell
+/// around it, so the share of node i is (o(i-1) + o(i)) / (2 dl) with o the overlaps of the
+/// influence interval with the cells. Returns the first node and up to 5 weights.
+#[inline]
+fn node_weights(nodes: &[f64], cells: &std::ops::Range<usize>, x: f64, dl: f64, first: usize) -> [f64; 5] {
+    let (ov, n) = crate::rebar::axis_overlaps(nodes, cells, x, x - 0.5 * dl, x + 0.5 * dl, false);
+    let mut w = [0.0; 5];
+    for &(i, o) in &ov[..n] {
+        for node in [i, i + 1] {
+            if let Some(slot) = node.checked_sub(first).filter(|s| *s < 5) {
+                w[slot] += 0.5 * o / dl;
+            }
+        }
+    }
+    w
+}
+
+/// Moves the rebar's share of the node masses from the particles' places at the start of the
+/// step to their new places, with its momentum: each particle's mass leaves the nodes whose
+/// share falls at those nodes' own velocity (so their velocity is unchanged, nothing is
+/// extrapolated) and arrives at the nodes whose share rises in proportion to the rise, carrying
+/// the momentum that left. Total momentum is conserved to round-off; a receiving node's
+/// velocity becomes the mass-weighted mean of what it held and what arrived. Node masses are
+/// 1/8 of each cell around the node (`mats` still holds the rebar at its old place). Normal
+/// velocities on symmetry faces stay zero.
+pub fn move_momentum(
+    grid: &Grid,
+    bc: &Boundaries,
+    rebar: &mut Rebar,
+    mats: &[MaterialFields],
+    vel: &mut [Vec<f64>; 3],
+) {
+    let cells = cell_ranges(grid);
+    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, .. } = rebar;
+    let ns = grid.nstride();
+    let mut touched: Vec<usize> = Vec::new();
+    for n in 0..p.len() {
+        let (old, new) = ([before[0][n], before[1][n], before[2][n]], p.centre(n));
+        let dl = p.edges(n);
+        // per axis: the node range both places touch (at most 5 nodes) and the two weight rows
+        let mut first = [0usize; 3];
+        let mut wo = [[0.0; 5]; 3];
+        let mut wn = [[0.0; 5]; 3];
+        for d in 0..3 {
+            let nodes = &grid.nodes[d];
+            let lo = old[d].min(new[d]) - 0.5 * dl[d];
+            let r = &cells[d];
+            let c = (nodes[r.start..=r.end].partition_point(|&v| v <= lo).saturating_sub(1) + r.start).min(r.end - 1);
+            first[d] = c;
+            wo[d] = node_weights(nodes, r, old[d], dl[d], c);
+            wn[d] = node_weights(nodes, r, new[d], dl[d], c);
+        }
+        let m = p.mass[n];
+        let (mut out_m, mut in_w, mut out_p) = (0.0, 0.0, [0.0; 3]);
+        for pass in 0..2 {
+            for c in 0..5 {
+                for b in 0..5 {
+                    for a in 0..5 {
+                        let w_old = wo[0][a] * wo[1][b] * wo[2][c];
+                        let w_new = wn[0][a] * wn[1][b] * wn[2][c];
+                        let dw = w_new - w_old;
+                        if dw == 0.0 {
+                            continue;
+                        }
+                        let node = (first[0] + a) + (first[1] + b) * ns[1] + (first[2] + c) * ns[2];
+                        if pass == 0 && dw < 0.0 {
+                            let lost = -dw * m;
+                            out_m += lost;
+                            dm[node] -= lost;
+                            for d in 0..3 {
+                                out_p[d] += lost * vel[d][node];
+                                dp[d][node] -= lost * vel[d][node];
+                            }
+                            touched.push(node);
+                        } else if pass == 0 {
+                            in_w += dw;
+                        } else if dw > 0.0 {
+                            let share = dw / in_w;
+                            dm[node] += share * out_m;
+                            for d in 0..3 {
+                                dp[d][node] += share * out_p[d];
+                            }
+                            touched.push(node);
+                        }
+                    }
+                }
+            }
+            if in_w <= 0.0 {
+                break;
+            }
+        }
+    }
+    touched.sort_unstable();
+    touched.dedup();
+    let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+    let cs = grid.cstride();
+    for &node in &touched {
+        let (k, j, i) = (node / ns[2], (node % ns[2]) / ns[1], node % ns[1]);
+        let mut mass = 0.0;
+        for dk in 0..2 {
+            for dj in 0..2 {
+                for di in 0..2 {
+                    let (ci, cj, ck) = (i + di, j + dj, k + dk);
+                    if ci == 0 || cj == 0 || ck == 0 {
+                        continue;
+                    }
+                    let (ci, cj, ck) = (ci - 1, cj - 1, ck - 1);
+                    if !(inside[0].contains(&ci) && inside[1].contains(&cj) && inside[2].contains(&ck)) {
+                        continue;
+                    }
+                    let c = ci + cj * cs[1] + ck * cs[2];
+                    let v = grid.volume(ci, cj, ck);
+                    for mf in mats.iter().filter(|m| !m.is_void()) {
+                        mass += mf.vf_at(c) * mf.density[c] * v;
+                    }
+                }
+            }
+        }
+        let mass = 0.125 * mass;
+        let after = mass + dm[node];
+        let idx = [i, j, k];
+        for d in 0..3 {
+            let wall = (0..2).any(|side| {
+                let face = if side == 0 { grid.nrange(d).start } else { grid.nrange(d).end - 1 };
+                idx[d] == face && grid.at_domain_face(d, side) && bc[d][side] == BoundaryKind::Symmetry
+            });
+            // a node the rebar left keeps its velocity (its remaining mass is round-off)
+            if wall {
+                vel[d][node] = 0.0;
+            } else if after > 1e-9 * mass && after > 0.0 {
+                vel[d][node] = (mass * vel[d][node] + dp[d][node]) / after;
+            }
+            dp[d][node] = 0.0;
+        }
+        dm[node] = 0.0;
+    }
+}
+
+/// The other materials fill what the particle-carried ones leave in every cell: if they hold
+/// more than 1 - f_rebar, the void gives way first, then the rest is compressed (mass kept,
+/// trapezoidal p dV work into its internal energy) by at most half per step; what still does
+/// not fit squeezes the rebar's share of the cell (its cell density rises, mass kept), so the
+/// two push each other apart and the fractions sum to 1. If they hold less, the void takes the
+/// room. With `initial`, the overlap is removed instead (densities kept, the mass painted there
+/// dropped), as the projectile's volume is carved at initialisation. Returns the compression
+/// work, J.
+pub fn fill_remainder(
+    grid: &Grid,
+    fixed: &[bool],
+    void: usize,
+    models: &[Model],
+    mats: &mut [MaterialFields],
+    initial: bool,
+) -> f64 {
+    let ranges = cell_ranges(grid);
+    let cs = grid.cstride();
+    let nm = mats.len();
+    let mut work = 0.0;
+    for k in ranges[2].clone() {
+        for j in ranges[1].clone() {
+            for i in ranges[0].clone() {
+                let c = i + j * cs[1] + k * cs[2];
+                let bar: f64 = (0..nm).filter(|&m| fixed[m]).map(|m| mats[m].vf[c]).sum();
+                let others: f64 = (0..nm).filter(|&m| !fixed[m]).map(|m| mats[m].vf[c]).sum();
+                let room = 1.0 - bar;
+                if others <= room {
+                    mats[void].vf[c] += room - others;
+                    continue;
+                }
+                let from_void = (others - room).min(mats[void].vf[c]);
+                mats[void].vf[c] -= from_void;
+                let solid: f64 = (0..nm).filter(|&m| !fixed[m] && m != void).map(|m| mats[m].vf[c]).sum();
+                let want = room - mats[void].vf[c];
+                if solid <= 0.0 || want >= solid {
+                    continue;
+                }
+                let scale = if initial { (want / solid).max(0.0) } else { (want / solid).max(0.5) };
+                let v = grid.volume(i, j, k);
+                for m in (0..nm).filter(|&m| !fixed[m] && m != void) {
+                    let mf = &mut mats[m];
+                    let f = mf.vf[c];
+                    if f <= 0.0 {
+                        continue;
+                    }
+                    mf.vf[c] = f * scale;
+                    if initial {
+                        if scale == 0.0 {
+                            mf.density[c] = 0.0;
+                            mf.sie[c] = 0.0;
+                        }
+                        continue;
+                    }
+                    let (rho, e) = (mf.density[c], mf.sie[c]);
+                    let hist = mf.history(c);
+                    let p0 = crate::materials::eos(&models[m], rho, e, hist).0;
+                    let p1 = crate::materials::eos(&models[m], rho / scale, e, hist).0;
+                    let w = 0.5 * (p0 + p1) * f * v * (1.0 - scale);
+                    mf.density[c] = rho / scale;
+                    mf.sie[c] = e + w / (rho * f * v);
+                    work += w;
+                }
+                let left = 1.0 - mats[void].vf[c] - solid * scale;
+                if left < bar {
+                    let squeeze = left.max(0.0) / bar;
+                    for m in (0..nm).filter(|&m| fixed[m]) {
+                        let mf = &mut mats[m];
+                        if mf.vf[c] > 0.0 && squeeze > 0.0 {
+                            mf.density[c] /= squeeze;
+                        }
+                        mf.vf[c] *= squeeze;
+                    }
+                }
+            }
+        }
+    }
+    work
+}

@@ -1,0 +1,222 @@
+//! Rebar particles coupled to the cells (issue 6 acceptance): a bar in void moving diagonally
+//! for 50 cells, an axial pulse travelling along a bar, and a projectile striking a bar.
+
+mod common;
+use common::*;
+
+use cel3d::kernels::halo::BoundaryKind;
+use cel3d::materials::Material;
+use cel3d::mesh::Axis;
+use cel3d::rebar::Bar;
+use cel3d::regions::Shape;
+use cel3d::sim::{Region, Simulation, Thermo};
+
+/// Void everywhere moving at `velocity`, one rebar-steel bar along z of diameter `d` through
+/// the whole depth at (x0, y0), `n` x `n` x `nz` cells of `h`.
+fn bar_in_void(n: usize, nz: usize, h: f64, x0: f64, d: f64, velocity: [f64; 3], eta: usize) -> Simulation {
+    let mut s = Simulation::new();
+    s.threads = 1;
+    for a in 0..3 {
+        let cells = if a == 2 { nz } else { n };
+        s.set_axis(a, Axis::uniform(0.0, cells as f64 * h, cells).unwrap()).unwrap();
+    }
+    for a in 0..2 {
+        for side in 0..2 {
+            s.set_boundary(a, side, BoundaryKind::Outflow).unwrap();
+        }
+    }
+    let void = s.add_material(Material::void("void").unwrap()).unwrap();
+    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
+    s.add_region(Region { material: void, shape: Shape::All, density: 0.0, thermo: Thermo::Sie(0.0), velocity })
+        .unwrap();
+    s.add_bar(Bar { start: [x0, x0, 0.0], end: [x0, x0, nz as f64 * h], diameter: d, material: steel, id: 1 }).unwrap();
+    s.set_rebar_eta(eta).unwrap();
+    s
+}
+
+/// A bar in void translating along the diagonal for 50 cells: every particle where x0 + v t
+/// puts it (to round-off of the sums of steps), the rebar fraction sharp (mixed cells only
+/// where the bar's surface cuts, full cells inside), mass to round-off and momentum to
+/// round-off (nothing crosses a face).
+#[test]
+fn bar_in_void_moves_diagonally_for_50_cells_sharp_and_exact() {
+    let (n, nz, h) = (48, 3, 0.01);
+    let v = 1000.0 / 2f64.sqrt();
+    let (x0, d) = (0.07, 0.03);
+    let mut s = bar_in_void(n, nz, h, x0, d, [v, v, 0.0], 4);
+    s.initialize().unwrap();
+    let t0 = s.running("t").unwrap().totals();
+    let p0 = s.running("t").unwrap().rebar.as_ref().unwrap().particles.clone();
+    let t_end = 50.0 * h / 1000.0;
+    let steps = s.advance_to(t_end, |_, _| true).unwrap();
+    let solver = s.running("t").unwrap();
+    let t = solver.time;
+    let p = &solver.rebar.as_ref().unwrap().particles;
+    let mut worst: f64 = 0.0;
+    for i in 0..p.len() {
+        for a in 0..3 {
+            let want = p0.position[a][i] + if a < 2 { v * t } else { 0.0 };
+            worst = worst.max((p.position[a][i] - want).abs());
+        }
+    }
+    let t1 = solver.totals();
+    println!("{} particles, {steps} steps, t = {t:.4e} s: worst position error {worst:.3e} m", p.len());
+    // round-off of `steps` additions of v dt to coordinates of 0.4 m: steps * 1e-16 * 0.4
+    assert!(worst < steps as f64 * 1e-16 * 0.5 + 1e-15, "particles drift: {worst:e} m");
+    assert!(rel(t1.mass, t0.mass).abs() < 1e-13, "mass {:e}", rel(t1.mass, t0.mass));
+    let pm = t0.total_momentum();
+    let pm1 = t1.total_momentum();
+    for a in 0..3 {
+        assert!((pm1[a] - pm[a]).abs() < 1e-12 * (pm[0].abs() + pm[1].abs()), "momentum {a}: {} -> {}", pm[a], pm1[a]);
+    }
+    // sharpness: a cell with rebar lies within the bar's radius plus the cell's half diagonal
+    // plus the particles' half diagonal of the current axis; a cell whose every point is inside
+    // the bar radius minus a particle's half diagonal is full
+    let vf = field(&s, "volume_fraction/steel");
+    let g = &solver.grid;
+    let centre = [x0 + v * t, x0 + v * t];
+    let (half_cell, half_p) = (h * 0.5 * 2f64.sqrt(), h / 4.0 * 0.5 * 2f64.sqrt());
+    let (mut mixed, mut full) = (0, 0);
+    for j in 0..n {
+        for i in 0..n {
+            let c = i + j * n;
+            let x = [g.centre(0, i + 2), g.centre(1, j + 2)];
+            let r = ((x[0] - centre[0]).powi(2) + (x[1] - centre[1]).powi(2)).sqrt();
+            let f = vf[c];
+            if f > 0.0 {
+                assert!(r < 0.5 * d + half_cell + half_p, "rebar at r = {r:.4} m (cell {i},{j}), fraction {f:e}");
+            }
+            if r + half_cell < 0.5 * d - half_p {
+                // 64 particles' volumes m / rho, each density carrying the rounding of one
+                // update per step: at most steps * 64 * epsilon below 1
+                let bound = steps as f64 * 64.0 * f64::EPSILON;
+                assert!((f - 1.0).abs() < bound, "cell {i},{j} inside the bar holds fraction {f}");
+                full += 1;
+            } else if f > 0.0 && f < 1.0 - 1e-12 {
+                mixed += 1;
+            }
+        }
+    }
+    println!("{full} full cells, {mixed} mixed cells per layer");
+}
+
+/// An axial pulse along a free bar in void: the kinetic-energy centroid of the pulse moves
+/// at the bar wave speed sqrt(E / rho) within 3% (issue 6 acceptance). Rebar-steel: K = rho0
+/// c0^2 = 166.3 GPa, G = 80 GPa, E = 9 K G / (3 K + G) = 206.7 GPa, c_bar = 5128 m/s. Quarter
+/// model (the bar's axis on two symmetry planes), radius 4 cells, the pulse 20 cells long at
+/// 10 m/s from the bar's end; the centroid measured between 40 and 100 us, once the pulse
+/// has left the end (its length is 4 diameters, so the Pochhammer dispersion of its front
+/// does not move the centroid beyond 1%).
+#[test]
+fn axial_pulse_travels_at_the_bar_wave_speed() {
+    let h = 0.005;
+    let (nx, ny) = (150, 6);
+    let mut s = Simulation::new();
+    s.threads = 2;
+    s.set_axis(0, Axis::uniform(0.0, nx as f64 * h, nx).unwrap()).unwrap();
+    for a in 1..3 {
+        s.set_axis(a, Axis::uniform(0.0, ny as f64 * h, ny).unwrap()).unwrap();
+    }
+    let void = s.add_material(Material::void("void").unwrap()).unwrap();
+    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
+    s.add_region(Region {
+        material: void,
+        shape: Shape::All,
+        density: 0.0,
+        thermo: Thermo::Sie(0.0),
+        velocity: [0.0; 3],
+    })
+    .unwrap();
+    s.add_region(Region {
+        material: void,
+        shape: Shape::Box { lo: [0.0; 3], hi: [20.0 * h, ny as f64 * h, ny as f64 * h] },
+        density: 0.0,
+        thermo: Thermo::Sie(0.0),
+        velocity: [10.0, 0.0, 0.0],
+    })
+    .unwrap();
+    let r = 4.0 * h;
+    s.add_bar(Bar {
+        start: [0.0, 0.0, 0.0],
+        end: [nx as f64 * h, 0.0, 0.0],
+        diameter: 2.0 * r,
+        material: steel,
+        id: 0,
+    })
+    .unwrap();
+    s.initialize().unwrap();
+    let centroid = |s: &Simulation| {
+        let p = &s.running("t").unwrap().rebar.as_ref().unwrap().particles;
+        let (mut e, mut ex) = (0.0, 0.0);
+        for n in 0..p.len() {
+            let k = p.mass[n] * (0..3).map(|d| p.velocity[d][n].powi(2)).sum::<f64>();
+            e += k;
+            ex += k * p.position[0][n];
+        }
+        ex / e
+    };
+    let (t1, t2) = (40e-6, 100e-6);
+    s.advance_to(t1, |_, _| true).unwrap();
+    let x1 = centroid(&s);
+    let steps = s.advance_to(t2, |_, _| true).unwrap();
+    let x2 = centroid(&s);
+    let speed = (x2 - x1) / (t2 - t1);
+    let k = 7860.0 * 4600.0f64.powi(2);
+    let e = 9.0 * k * 80e9 / (3.0 * k + 80e9);
+    let c_bar = (e / 7860.0f64).sqrt();
+    println!(
+        "centroid {x1:.4} -> {x2:.4} m in {steps} steps: {speed:.0} m/s vs c_bar {c_bar:.0} m/s ({:+.2}%)",
+        100.0 * (speed / c_bar - 1.0)
+    );
+    assert!((speed / c_bar - 1.0).abs() < 0.03, "pulse speed {speed} m/s vs {c_bar}");
+}
+
+/// A projectile strikes a bar embedded in concrete (scenes/rebar/projectile_strikes_bar.toml,
+/// to 0.26 ms: the nose reaches the bar at 0.18 ms and pushes it on): after every step
+/// the volume fractions of every cell sum to 1 within 1e-12 (so concrete never holds rebar
+/// volume) and the bar's mass is the particles' to round-off.
+#[test]
+fn projectile_strikes_bar_without_embedding() {
+    let (mut sim, spec) = scene_sim("scenes/rebar/projectile_strikes_bar.toml", 2, |t| t);
+    let names: Vec<String> = sim.materials.iter().map(|m| m.name.clone()).collect();
+    let steel = names.iter().position(|n| n == "steel").unwrap();
+    let bar_mass: f64 = sim.running("t").unwrap().rebar.as_ref().unwrap().particles.mass.iter().sum();
+    let (mut worst_sum, mut worst_mass, mut steps, mut embedded) = (0.0f64, 0.0f64, 0, 0.0f64);
+    while sim.running("t").unwrap().time < spec.end_time {
+        sim.step(f64::INFINITY).unwrap();
+        steps += 1;
+        let s = sim.running("t").unwrap();
+        let g = &s.grid;
+        let mats = &s.fields.mats;
+        let occ = &s.projectile.as_ref().unwrap().fraction;
+        let mut m = 0.0;
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    let c = g.c(i, j, k);
+                    let sum: f64 = mats.iter().map(|mf| mf.vf[c]).sum();
+                    worst_sum = worst_sum.max((sum - 1.0).abs());
+                    let f = mats[steel].vf[c];
+                    m += f * mats[steel].density[c] * g.volume(i, j, k);
+                    embedded = embedded.max(f + occ[c] - 1.0);
+                }
+            }
+        }
+        worst_mass = worst_mass.max((m / bar_mass - 1.0).abs());
+    }
+    let s = sim.running("t").unwrap();
+    let rb = s.rebar.as_ref().unwrap();
+    println!(
+        "{steps} steps: worst |sum vf - 1| {worst_sum:.2e}, bar mass error {worst_mass:.2e}, \
+         largest cell overlap of rebar and projectile {embedded:.3}, bar displaced {:.2} mm, \
+         max plastic strain {:.3}, projectile at {:.1} m/s",
+        rb.max_displacement * 1e3,
+        rb.max_plastic_strain,
+        s.projectile.as_ref().unwrap().body.state.velocity[2]
+    );
+    assert!(worst_sum <= 1e-12, "fractions sum to 1 + {worst_sum:e}");
+    // cells sum ~1e3 shares of particle mass: round-off well below 1e-12
+    assert!(worst_mass < 1e-12, "bar mass in the cells off by {worst_mass:e}");
+    // the nose (at 500 m/s, slowing) moves about 35 mm past the bar's first contact by 0.26 ms
+    assert!(rb.max_displacement > 0.01, "the bar must be pushed (displacement {} m)", rb.max_displacement);
+}
