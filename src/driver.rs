@@ -574,8 +574,9 @@ impl Solver {
         let rebar = self.rebar.as_mut().unwrap();
         particles::move_momentum(g, &edges.bc, rebar, &f.mats, &mut f.velocity1);
         particles::deposit(g, rebar, &mut f.mats);
-        rebar.exclusion_work +=
-            particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false);
+        let mut work = [particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false)];
+        edges.comm.sum_exact(&mut work);
+        rebar.exclusion_work += work[0].value();
         let p = &rebar.particles;
         rebar.max_displacement = (0..p.len()).map(|n| p.displacement(n)).fold(0.0, f64::max);
         rebar.max_plastic_strain = p.plastic_strain.iter().fold(0.0, |a: f64, &b| a.max(b));

@@ -1459,6 +1459,14 @@ impl Simulation {
             "kernel_time_share": shares,
         });
         let mut v = v;
+        if let Some(r) = &s.rebar {
+            v["rebar"] = serde_json::json!({
+                "particles": r.particles.len(),
+                "max_displacement_m": r.max_displacement,
+                "max_plastic_strain": r.max_plastic_strain,
+                "exclusion_work_J": r.exclusion_work,
+            });
+        }
         if let Some(pc) = &s.projectile {
             let f = &pc.flight;
             let num = |x: f64| if x.is_finite() { serde_json::json!(x) } else { serde_json::Value::Null };

@@ -59,10 +59,13 @@ pub fn state_arrays(p: &mut Particles) -> Vec<&mut Vec<f64>> {
 }
 
 /// Tension limit of particle-carried steel in units of its flow stress: the mean stress at
-/// which ductile spall (void growth) sets in is about twice the flow stress; beyond it the
-/// pressure stays at -2 Y and the bar's volume grows without more tension (as HJC holds its
-/// tension limit). Without a limit the Mie-Grueneisen tension branch kept pulling: a bar
-/// wrapped round a projectile nose was stretched to 6% of its density at -160 GPa.
+/// which ductile spall (void growth) sets in is about twice the flow stress; an expansion that
+/// would take a particle below -2 Y is not applied to it (the room becomes void around the
+/// bar, which `fill_remainder` gives to the void), and its pressure never goes below -2 Y.
+/// Without a limit the Mie-Grueneisen tension branch kept pulling: a bar wrapped round a
+/// projectile nose was stretched to 6% of its density at -160 GPa. With the limit but the
+/// volume still growing at -2 Y, the swelling steel squeezed the concrete around it, and the
+/// compression work created 2.5 times the run's energy in the strike scene.
 pub const TENSION_LIMIT: f64 = 2.0;
 
 /// The tension limit (lowest pressure, Pa) of particle-carried steel of strength `s`.
@@ -249,7 +252,13 @@ pub fn update(
         if !(dilation > 0.0) {
             return Err(fail("volume ratio", dilation));
         }
-        let rho1 = rho / dilation;
+        let floor = tension_limit(&strengths[m]);
+        let mut rho1 = rho / dilation;
+        // spall: an expansion that would take the steel below its tension limit opens void
+        // around it instead (the fill gives the room to the void); the steel keeps its density
+        if rho1 < rho && crate::materials::eos(&models[m], rho1, e, (0.0, 0.0)).0 < floor {
+            rho1 = rho;
+        }
         let dvs = 1.0 / rho1 - 1.0 / rho;
         let s: [f64; 6] = std::array::from_fn(|c| p.stress[c][n]);
         let full = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
@@ -263,7 +272,6 @@ pub fn update(
         let wq = dt * (gq[9] * g[0][0] + gq[10] * g[1][1] + gq[11] * g[2][2]) / rho;
         let dev = dt * dev / rho;
         let hist = (0.0, 0.0);
-        let floor = tension_limit(&strengths[m]);
         let p0 = crate::materials::eos(&models[m], rho, e, hist).0.max(floor);
         let e_pred = e - p0 * dvs - wq + dev;
         let p1 = crate::materials::eos(&models[m], rho1, e_pred, hist).0.max(floor);
@@ -565,14 +573,19 @@ pub fn move_momentum(
     }
 }
 
-/// The other materials fill what the particle-carried ones leave in every cell: if they hold
-/// more than 1 - f_rebar, the void gives way first, then the rest is compressed (mass kept,
-/// trapezoidal p dV work into its internal energy) by at most half per step; what still does
-/// not fit squeezes the rebar's share of the cell (its cell density rises, mass kept), so the
-/// two push each other apart and the fractions sum to 1. If they hold less, the void takes the
-/// room. With `initial`, the overlap is removed instead (densities kept, the mass painted there
-/// dropped), as the projectile's volume is carved at initialisation. Returns the compression
-/// work, J.
+/// The other materials fill what the particle-carried ones leave in every cell: all of them
+/// (the void included) are scaled by the same factor to 1 - f_rebar, the massive ones keeping
+/// their mass (density / factor) with the trapezoidal p dV work in their internal energy, so a
+/// bar that swells and shrinks back gives the concrete around it its volume back (the first
+/// version gave the room to the void first and compressed only when the void ran out: every
+/// jitter of the particles' volume then compressed the concrete with work and was paid back in
+/// void without work, a ratchet that created 2.5 times the strike scene's energy; this fill
+/// still creates 1.6 times it, see docs/VALIDATION.md "Rebar"). At most half
+/// of the others' volume goes per step; what still does not fit squeezes the rebar's share of
+/// that cell (its cell density rises, mass kept, until the next deposit). With `initial`, the
+/// overlap is removed instead (densities kept, the mass painted there dropped), as the
+/// projectile's volume is carved at initialisation. Returns the work done in this box's own
+/// cells, J (positive: compression), summed exactly (the ghost cells' share is their owner's).
 pub fn fill_remainder(
     grid: &Grid,
     fixed: &[bool],
@@ -580,11 +593,12 @@ pub fn fill_remainder(
     models: &[Model],
     mats: &mut [MaterialFields],
     initial: bool,
-) -> f64 {
+) -> crate::exact::ExactSum {
     let ranges = cell_ranges(grid);
     let cs = grid.cstride();
     let nm = mats.len();
-    let mut work = 0.0;
+    let mut work = crate::exact::ExactSum::new();
+    let own: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.irange(d));
     for k in ranges[2].clone() {
         for j in ranges[1].clone() {
             for i in ranges[0].clone() {
@@ -592,19 +606,20 @@ pub fn fill_remainder(
                 let bar: f64 = (0..nm).filter(|&m| fixed[m]).map(|m| mats[m].vf[c]).sum();
                 let others: f64 = (0..nm).filter(|&m| !fixed[m]).map(|m| mats[m].vf[c]).sum();
                 let room = 1.0 - bar;
-                if others <= room {
-                    mats[void].vf[c] += room - others;
+                if others == room {
                     continue;
                 }
-                let from_void = (others - room).min(mats[void].vf[c]);
-                mats[void].vf[c] -= from_void;
-                let solid: f64 = (0..nm).filter(|&m| !fixed[m] && m != void).map(|m| mats[m].vf[c]).sum();
-                let want = room - mats[void].vf[c];
-                if solid <= 0.0 || want >= solid {
+                if others <= 0.0 {
+                    // nothing else in the cell: the void takes the room
+                    mats[void].vf[c] = room.max(0.0);
                     continue;
                 }
-                let scale = if initial { (want / solid).max(0.0) } else { (want / solid).max(0.5) };
+                // massive materials follow the common factor down to half their volume per
+                // step; the void follows it exactly and takes what the limit leaves over
+                let want = room / others;
+                let scale = if initial { want.max(0.0) } else { want.max(0.5) };
                 let v = grid.volume(i, j, k);
+                let mut solid = 0.0;
                 for m in (0..nm).filter(|&m| !fixed[m] && m != void) {
                     let mf = &mut mats[m];
                     let f = mf.vf[c];
@@ -612,6 +627,7 @@ pub fn fill_remainder(
                         continue;
                     }
                     mf.vf[c] = f * scale;
+                    solid += f * scale;
                     if initial {
                         if scale == 0.0 {
                             mf.density[c] = 0.0;
@@ -626,10 +642,15 @@ pub fn fill_remainder(
                     let w = 0.5 * (p0 + p1) * f * v * (1.0 - scale);
                     mf.density[c] = rho / scale;
                     mf.sie[c] = e + w / (rho * f * v);
-                    work += w;
+                    if own[0].contains(&i) && own[1].contains(&j) && own[2].contains(&k) {
+                        work.add(w);
+                    }
                 }
-                let left = 1.0 - mats[void].vf[c] - solid * scale;
-                if left < bar {
+                let fv = mats[void].vf[c];
+                mats[void].vf[c] = if want >= 1.0 { fv * want } else { (room - solid).clamp(0.0, fv) };
+                let others = solid + mats[void].vf[c];
+                let left = 1.0 - others;
+                if left < bar && bar > 0.0 {
                     let squeeze = left.max(0.0) / bar;
                     for m in (0..nm).filter(|&m| fixed[m]) {
                         let mf = &mut mats[m];
