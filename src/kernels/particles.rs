@@ -215,12 +215,12 @@ pub fn update(
         let m = p.material[n];
         let (rho, e) = (p.density[n], p.sie[n]);
         // The volume change: where a cell holds the bar with another material and void (a
-        // crack opening next to the bar) or the projectile, the rebar's own from the cells'
-        // Lagrangian phase, which gives a mixed cell's volume change to the void (and the
-        // projectile's room) first (`pdv::strain_shares`), so the bar is not stretched with
-        // the opening concrete or the flow around the nose; elsewhere (the bar alone, the
-        // bar with void around it, the bar in intact concrete: all move with the same node
-        // velocities) the divergence of the cells' velocity at the particle.
+        // crack opening next to the bar) or the projectile, the rebar's own density change
+        // in the cells' Lagrangian phase (`pdv`: the projectile's room is rigid, and after
+        // the corrector the solids in cells with void relax against it), so the bar is not
+        // stretched with the opening concrete or the flow around the nose; elsewhere (the bar
+        // alone, the bar with void around it, the bar in intact concrete: all move with the
+        // same node velocities) the divergence of the cells' velocity at the particle.
         let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
         let dil = average::<1>(grid, &cells, p, n, false, |c| {
             let occ = occupied.get(c).copied().unwrap_or(0.0);
