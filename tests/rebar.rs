@@ -5,8 +5,6 @@ mod common;
 use common::*;
 
 use cel3d::kernels::halo::BoundaryKind;
-use cel3d::materials::Material;
-use cel3d::mesh::Axis;
 use cel3d::rebar::Bar;
 use cel3d::regions::Shape;
 use cel3d::sim::{Region, Simulation, Thermo};
@@ -14,21 +12,12 @@ use cel3d::sim::{Region, Simulation, Thermo};
 /// Void everywhere moving at `velocity`, one rebar-steel bar along z of diameter `d` through
 /// the whole depth at (x0, y0), `n` x `n` x `nz` cells of `h`.
 fn bar_in_void(n: usize, nz: usize, h: f64, x0: f64, d: f64, velocity: [f64; 3], eta: usize) -> Simulation {
-    let mut s = Simulation::new();
-    s.threads = 1;
-    for a in 0..3 {
-        let cells = if a == 2 { nz } else { n };
-        s.set_axis(a, Axis::uniform(0.0, cells as f64 * h, cells).unwrap()).unwrap();
-    }
+    let (mut s, _, steel) = void_and_steel([n, n, nz], h, velocity);
     for a in 0..2 {
         for side in 0..2 {
             s.set_boundary(a, side, BoundaryKind::Outflow).unwrap();
         }
     }
-    let void = s.add_material(Material::void("void").unwrap()).unwrap();
-    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
-    s.add_region(Region { material: void, shape: Shape::All, density: 0.0, thermo: Thermo::Sie(0.0), velocity })
-        .unwrap();
     s.add_bar(Bar { start: [x0, x0, 0.0], end: [x0, x0, nz as f64 * h], diameter: d, material: steel, id: 1 }).unwrap();
     s.set_rebar_eta(eta).unwrap();
     s
@@ -111,22 +100,8 @@ fn bar_in_void_moves_diagonally_for_50_cells_sharp_and_exact() {
 fn axial_pulse_travels_at_the_bar_wave_speed() {
     let h = 0.005;
     let (nx, ny) = (150, 6);
-    let mut s = Simulation::new();
+    let (mut s, void, steel) = void_and_steel([nx, ny, ny], h, [0.0; 3]);
     s.threads = 2;
-    s.set_axis(0, Axis::uniform(0.0, nx as f64 * h, nx).unwrap()).unwrap();
-    for a in 1..3 {
-        s.set_axis(a, Axis::uniform(0.0, ny as f64 * h, ny).unwrap()).unwrap();
-    }
-    let void = s.add_material(Material::void("void").unwrap()).unwrap();
-    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
-    s.add_region(Region {
-        material: void,
-        shape: Shape::All,
-        density: 0.0,
-        thermo: Thermo::Sie(0.0),
-        velocity: [0.0; 3],
-    })
-    .unwrap();
     s.add_region(Region {
         material: void,
         shape: Shape::Box { lo: [0.0; 3], hi: [20.0 * h, ny as f64 * h, ny as f64 * h] },

@@ -123,27 +123,9 @@ fn taylor_bar_42crmo4_final_shape() {
 /// of the 1e-14 m/s start level, with room for its linear accumulation).
 #[test]
 fn steel_at_rest_stays_at_rest() {
-    use cel3d::materials::Material;
-    use cel3d::mesh::Axis;
     use cel3d::regions::Shape;
-    use cel3d::sim::{Region, Simulation, Thermo};
-    let (n, nz, h) = (24, 3, 0.01);
-    let mut s = Simulation::new();
-    s.threads = 1;
-    for a in 0..3 {
-        let cells = if a == 2 { nz } else { n };
-        s.set_axis(a, Axis::uniform(0.0, cells as f64 * h, cells).unwrap()).unwrap();
-    }
-    let void = s.add_material(Material::void("void").unwrap()).unwrap();
-    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
-    s.add_region(Region {
-        material: void,
-        shape: Shape::All,
-        density: 0.0,
-        thermo: Thermo::Sie(0.0),
-        velocity: [0.0; 3],
-    })
-    .unwrap();
+    use cel3d::sim::{Region, Thermo};
+    let (mut s, _, steel) = void_and_steel([24, 24, 3], 0.01, [0.0; 3]);
     s.add_region(Region {
         material: steel,
         shape: Shape::Cylinder { base: [0.07, 0.07, 0.0], axis: [0.0, 0.0, 0.03], radius: 0.015 },

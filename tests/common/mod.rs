@@ -51,3 +51,23 @@ pub fn gas_cube(n: usize, l: f64, sie: f64) -> Simulation {
     .unwrap();
     sim
 }
+
+/// A described handle on uniform axes of `cells` cells of `h` m (one thread) holding void
+/// everywhere, moving at `velocity`, and the preset rebar-steel (not painted): returns it with
+/// the (void, steel) material ids.
+pub fn void_and_steel(cells: [usize; 3], h: f64, velocity: [f64; 3]) -> (Simulation, usize, usize) {
+    use cel3d::materials::Material;
+    use cel3d::mesh::Axis;
+    use cel3d::regions::Shape;
+    use cel3d::sim::{Region, Thermo};
+    let mut s = Simulation::new();
+    s.threads = 1;
+    for (a, &n) in cells.iter().enumerate() {
+        s.set_axis(a, Axis::uniform(0.0, n as f64 * h, n).unwrap()).unwrap();
+    }
+    let void = s.add_material(Material::void("void").unwrap()).unwrap();
+    let steel = s.add_material(cel3d::presets::material("rebar-steel", "steel").unwrap()).unwrap();
+    s.add_region(Region { material: void, shape: Shape::All, density: 0.0, thermo: Thermo::Sie(0.0), velocity })
+        .unwrap();
+    (s, void, steel)
+}
