@@ -97,6 +97,8 @@ pub struct Rebar {
     pub node_mass_change: Vec<f64>,
     /// Rebar momentum moved into each node (work array, zero between calls), kg m/s.
     pub node_momentum_change: [Vec<f64>; 3],
+    /// The nodes `move_momentum` touched (work list, reused every step).
+    pub touched: Vec<usize>,
     /// Compression work `fill_remainder` did on the other materials, J (not paid by anyone:
     /// the coupling's energy gap, reported).
     pub exclusion_work: f64,
@@ -120,6 +122,7 @@ impl Rebar {
             limits: limits(global),
             node_mass_change: vec![0.0; n],
             node_momentum_change: std::array::from_fn(|_| vec![0.0; n]),
+            touched: Vec::new(),
             exclusion_work: 0.0,
             max_displacement: 0.0,
             max_plastic_strain: 0.0,
@@ -197,49 +200,40 @@ pub fn update(
         let u =
             average::<6>(grid, &nodes, p, n, true, |c| [v0[0][c], v0[1][c], v0[2][c], v1[0][c], v1[1][c], v1[2][c]]);
         let stride = grid.cstride();
-        let gq = average::<21>(grid, &cells, p, n, false, |c| {
+        let m = p.material[n];
+        let (rho, e) = (p.density[n], p.sie[n]);
+        let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
+        // One pass over the overlapped cells: the time-centred gradient (volume change, work),
+        // the viscosity, the end-of-step gradient (the stress rate; see `strength::update`:
+        // the symplectic pair is neutrally stable) and the cell's volume ratio. The volume
+        // change: where a cell holds the bar with another material and void (a crack opening
+        // next to the bar) or the projectile, the rebar's own density change in the cells'
+        // Lagrangian phase (`pdv`: the projectile's room is rigid, and after the corrector the
+        // solids in cells with void relax against it), so the bar is not stretched with the
+        // opening concrete or the flow around the nose; elsewhere (the bar alone, the bar with
+        // void around it, the bar in intact concrete: all move with the same node velocities)
+        // the divergence of the cells' velocity at the particle.
+        let gq = average::<22>(grid, &cells, p, n, false, |c| {
             let k = c / stride[2];
             let j = (c % stride[2]) / stride[1];
             let i = c % stride[1];
             let g = gradient(grid, v0, v1, i, j, k);
             let h = gradient(grid, v1, v1, i, j, k);
-            [
-                g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c],
-                q[2][c], h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2],
-            ]
-        });
-        // time-centred gradient for the volume change and the work; the end-of-step one for the
-        // stress rate (see `strength::update`: the symplectic pair is neutrally stable)
-        let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
-        let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
-        let m = p.material[n];
-        let (rho, e) = (p.density[n], p.sie[n]);
-        // The volume change: where a cell holds the bar with another material and void (a
-        // crack opening next to the bar) or the projectile, the rebar's own density change
-        // in the cells' Lagrangian phase (`pdv`: the projectile's room is rigid, and after
-        // the corrector the solids in cells with void relax against it), so the bar is not
-        // stretched with the opening concrete or the flow around the nose; elsewhere (the bar
-        // alone, the bar with void around it, the bar in intact concrete: all move with the
-        // same node velocities) the divergence of the cells' velocity at the particle.
-        let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
-        let dil = average::<1>(grid, &cells, p, n, false, |c| {
             let occ = occupied.get(c).copied().unwrap_or(0.0);
             let crack = rho_then[c] > 0.0
                 && rho_now[c] > 0.0
                 && (occ > 0.0
                     || (mats.iter().any(|x| x.is_void() && x.vf[c] > 0.0)
                         && mats.iter().any(|x| !x.is_void() && !x.carried && x.vf[c] > 0.0)));
-            if crack {
-                [rho_then[c] / rho_now[c]]
-            } else {
-                let k = c / stride[2];
-                let j = (c % stride[2]) / stride[1];
-                let i = c % stride[1];
-                let g = gradient(grid, v0, v1, i, j, k);
-                [1.0 + dt * (g[0][0] + g[1][1] + g[2][2])]
-            }
+            let ratio = if crack { rho_then[c] / rho_now[c] } else { 1.0 + dt * (g[0][0] + g[1][1] + g[2][2]) };
+            [
+                g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c],
+                q[2][c], h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2], ratio,
+            ]
         });
-        let dilation = dil[0];
+        let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
+        let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
+        let dilation = gq[21];
         let fail = |field: &str, v: f64| {
             CelError::new(
                 Status::ErrUnstable,
@@ -468,9 +462,9 @@ pub fn move_momentum(
     vel: &mut [Vec<f64>; 3],
 ) {
     let cells = cell_ranges(grid);
-    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, .. } = rebar;
+    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, touched, .. } = rebar;
     let ns = grid.nstride();
-    let mut touched: Vec<usize> = Vec::new();
+    touched.clear();
     for n in 0..p.len() {
         let (old, new) = ([before[0][n], before[1][n], before[2][n]], p.centre(n));
         let dl = p.edges(n);
@@ -531,7 +525,7 @@ pub fn move_momentum(
     touched.dedup();
     let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
     let cs = grid.cstride();
-    for &node in &touched {
+    for &node in touched.iter() {
         let (k, j, i) = (node / ns[2], (node % ns[2]) / ns[1], node % ns[1]);
         let mut mass = 0.0;
         for dk in 0..2 {
