@@ -270,11 +270,7 @@ impl Solver {
         if self.has_mass() {
             self.eos_fresh = false;
             if let Some(rb) = &mut self.rebar {
-                for (m, mf) in self.fields.mats.iter().enumerate() {
-                    if mf.carried {
-                        rb.density_before[m].copy_from_slice(&mf.density);
-                    }
-                }
+                crate::kernels::particles::record_start(&self.grid, rb, &self.fields.mats);
             }
             self.lagrange(dt);
             if self.rebar.is_some() {
@@ -409,7 +405,11 @@ impl Solver {
                 let (g, edges) = (&self.grid, &self.edges);
                 let f = &mut self.fields;
                 advec_cell::volumes(g, dir, remaining, &f.volume_flux, &mut f.pre_volume, &mut f.post_volume);
+                if let Some(rb) = &mut self.rebar {
+                    crate::kernels::particles::face_flux(g, rb, dir, remaining.map(|r| !r));
+                }
                 let fixed = self.rebar.as_ref().map_or(&[][..], |r| &r.fixed[..]);
+                let carried = self.rebar.as_ref().map_or(&[][..], |r| &r.face_flux[..]);
                 advec_cell::fluxes(
                     g,
                     dir,
@@ -417,6 +417,7 @@ impl Solver {
                     fixed,
                     &f.mats,
                     &f.volume_flux[dir],
+                    carried,
                     &f.pre_volume,
                     &mut f.mat_flux,
                     &mut f.mass_flux,
@@ -425,6 +426,7 @@ impl Solver {
                     g,
                     dir,
                     fixed,
+                    carried,
                     &mut f.mats,
                     &f.mat_flux,
                     &f.pre_volume,

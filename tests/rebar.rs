@@ -50,8 +50,16 @@ fn bar_in_void_moves_diagonally_for_50_cells_sharp_and_exact() {
     }
     let t1 = solver.totals();
     println!("{} particles, {steps} steps, t = {t:.4e} s: worst position error {worst:.3e} m", p.len());
-    // round-off of `steps` additions of v dt to coordinates of 0.4 m: steps * 1e-16 * 0.4
-    assert!(worst < steps as f64 * 1e-16 * 0.5 + 1e-15, "particles drift: {worst:e} m");
+    // Round-off of `steps` additions of v dt to coordinates of 0.4 m (steps * 1e-16 * 0.5),
+    // plus the bar's elastic response to round-off: the deposited density carries one
+    // rounding, whose Mie-Grueneisen pressure rho0 c^2 eps drives the surface nodes by
+    // eps c per step (measured: 1.0e-12 m/s after the first step, c = 4.6 km/s); summed
+    // coherently over the run the velocity error is at most steps eps c and the position
+    // error dt eps c steps^2 / 2 (1.7e-13 m here; the run gives about 6e-14 m)
+    let dt = t / steps as f64;
+    let c = 4.6e3;
+    let elastic = 0.5 * dt * f64::EPSILON * c * (steps as f64).powi(2);
+    assert!(worst < steps as f64 * 1e-16 * 0.5 + 1e-15 + elastic, "particles drift: {worst:e} m");
     assert!(rel(t1.mass, t0.mass).abs() < 1e-13, "mass {:e}", rel(t1.mass, t0.mass));
     let pm = t0.total_momentum();
     let pm1 = t1.total_momentum();
@@ -149,7 +157,8 @@ fn axial_pulse_travels_at_the_bar_wave_speed() {
 /// A projectile strikes a bar embedded in concrete (scenes/rebar/projectile_strikes_bar.toml,
 /// to 0.26 ms: the nose reaches the bar at 0.18 ms and pushes it on): after every step
 /// the volume fractions of every cell sum to 1 within 1e-12 (so concrete never holds rebar
-/// volume) and the bar's mass is the particles' to round-off.
+/// volume), the bar's mass is the particles' to round-off, and the fill's unpaid work is
+/// negligible.
 #[test]
 fn projectile_strikes_bar_without_embedding() {
     let (mut sim, spec) = scene_sim("scenes/rebar/projectile_strikes_bar.toml", 2, |t| t);
@@ -184,11 +193,17 @@ fn projectile_strikes_bar_without_embedding() {
     println!(
         "{steps} steps: worst |sum vf - 1| {worst_sum:.2e}, bar mass error {worst_mass:.2e}, \
          largest cell overlap of rebar and projectile {embedded:.3}, bar displaced {:.2} mm, \
-         max plastic strain {:.3}, projectile at {:.1} m/s",
+         max plastic strain {:.3}, projectile at {:.1} m/s, unpaid fill work {:.3e} J",
         rb.max_displacement * 1e3,
         rb.max_plastic_strain,
-        s.projectile.as_ref().unwrap().body.state.velocity[2]
+        s.projectile.as_ref().unwrap().body.state.velocity[2],
+        rb.exclusion_work
     );
+    // The fill's p dV work is done by no force (the coupling's energy gap): it must stay a
+    // negligible part of the energy the projectile brings (0.1% of the quarter model's
+    // 31.25 kJ; it was 50 kJ, 160%, before the remap moved the bar's volume with its particles)
+    let brought = 0.25 * 0.5 * 1.0 * 500.0f64.powi(2);
+    assert!(rb.exclusion_work.abs() < 1e-3 * brought, "fill work {} J", rb.exclusion_work);
     assert!(worst_sum <= 1e-12, "fractions sum to 1 + {worst_sum:e}");
     // cells sum ~1e3 shares of particle mass: round-off well below 1e-12
     assert!(worst_mass < 1e-12, "bar mass in the cells off by {worst_mass:e}");

@@ -89,7 +89,10 @@ pub fn volumes(
     });
 }
 
-/// Face fluxes of every material through the interior `dir`-faces.
+/// Face fluxes of every material through the interior `dir`-faces. `carried` (empty without
+/// rebar) is the particle-carried volume that crosses each face this sweep (m^3, positive
+/// towards higher index; `particles::face_flux`): the other materials share the rest of the
+/// face's volume, so the volume a bar takes into a cell is the volume they leave it.
 #[allow(clippy::too_many_arguments)]
 pub fn fluxes(
     grid: &Grid,
@@ -98,6 +101,7 @@ pub fn fluxes(
     fixed: &[bool],
     mats: &[MaterialFields],
     vol_flux: &[f64],
+    carried: &[f64],
     pre: &[f64],
     mat_flux: &mut [MaterialFlux],
     mass_flux: &mut [f64],
@@ -122,7 +126,10 @@ pub fn fluxes(
             for i in GHOST..hi(0) {
                 let f = grid.n(i, j, k);
                 let c = grid.c(i, j, k) as isize;
-                let flux = vol_flux[f];
+                // the volume the materials the remap moves (not the particle-carried ones)
+                // take through a face
+                let moved = |f: usize| vol_flux[f] - carried.get(f).copied().unwrap_or(0.0);
+                let flux = moved(f);
                 let (donor, upwind, downwind) = if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
                 let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
                 // Fuzzy share of |flux| among the donor's materials: weights are the donor's
@@ -136,11 +143,15 @@ pub fn fluxes(
                     let nsd = ns_dir as isize;
                     let fi = f as isize;
                     let (lo_face, hi_face) = if flux > 0.0 { (fi - nsd, fi) } else { (fi, fi + nsd) };
-                    let out_total = vol_flux[hi_face as usize].max(0.0) + (-vol_flux[lo_face as usize]).max(0.0);
+                    let out_total = moved(hi_face as usize).max(0.0) + (-moved(lo_face as usize)).max(0.0);
                     let part = if out_total > 0.0 { (flux.abs() / out_total).min(1.0) } else { 1.0 };
                     let mut weight = [0.0; crate::materials::MAX_MATERIALS];
                     let mut cap = [0.0; crate::materials::MAX_MATERIALS];
                     for m in 0..nmat {
+                        // particle-carried materials move with their particles (`carried`)
+                        if fixed.get(m) == Some(&true) {
+                            continue;
+                        }
                         let f = &mats[m].vf;
                         let lim = van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma);
                         weight[m] = (f[donor] + lim).clamp(0.0, 1.0).min(f[donor] * 1e6);
@@ -152,14 +163,6 @@ pub fn fluxes(
                         let take = left.min(gcap);
                         distribute(take, grp, &weight, &cap, &mut share);
                         left -= take;
-                    }
-                    // particle-carried materials keep their share: their motion is the
-                    // particles' (kernels::particles), and the cell volume they leave is
-                    // what the void fills
-                    for (m, s) in share.iter_mut().enumerate().take(nmat) {
-                        if fixed.get(m) == Some(&true) {
-                            *s = 0.0;
-                        }
                     }
                 } else {
                     share[0] = flux.abs();
@@ -215,11 +218,16 @@ pub fn fluxes(
     });
 }
 
-/// Updates every interior cell from the face fluxes; writes the post-sweep cell mass.
+/// Updates every interior cell from the face fluxes; writes the post-sweep cell mass. The
+/// particle-carried materials' volume moves by `carried` (see `fluxes`; their mass, energy
+/// and stress stay put: the particles' deposit after the remap replaces them), so the void is
+/// what all the materials, the bar at its new place included, leave free.
+#[allow(clippy::too_many_arguments)]
 pub fn update(
     grid: &Grid,
     dir: usize,
     fixed: &[bool],
+    carried: &[f64],
     mats: &mut [MaterialFields],
     mat_flux: &[MaterialFlux],
     pre: &[f64],
@@ -251,6 +259,9 @@ pub fn update(
                 let f_old = if multi { o[0].as_ref().unwrap().get(c) } else { 1.0 };
                 let pre_m = f_old * pre[c];
                 vol[m] = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
+                if fixed.get(m) == Some(&true) && !carried.is_empty() {
+                    vol[m] = (vol[m] + carried[lo] - carried[hi]).max(0.0);
+                }
                 if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
                     mass0[m] = rho_o.get(c) * pre_m;
                     mass[m] = mass0[m] + fl.mass[lo] - fl.mass[hi];
@@ -319,6 +330,8 @@ pub fn update(
                     if mass[m] == 0.0 {
                         rho_o.set(c, 0.0);
                         e_o.set(c, 0.0);
+                    } else if vol[m] == 0.0 && fixed.get(m) == Some(&true) {
+                        // a bar's volume carried out ahead of its mass (redeposited next)
                     } else {
                         rho_o.set(c, mass[m] / vol[m]);
                         e_o.set(c, energy[m] / mass[m]);
@@ -378,7 +391,7 @@ mod tests {
             let mut mats = vec![solid, void];
             let (pre, post) = (vec![v; nc], vec![v; nc]);
             let mut cell_mass = vec![0.0; nc];
-            update(&g, 0, &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
+            update(&g, 0, &[], &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
             if flushed {
                 assert_eq!((mats[0].vf[c], mats[0].density[c], mats[0].sie[c]), (0.0, 0.0, 0.0));
                 assert_eq!(mats[1].vf[c], 1.0);

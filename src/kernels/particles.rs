@@ -7,14 +7,18 @@
 //!   viscosity from the cells), updates its own density (volume change), Mie-Grueneisen energy
 //!   and pressure (trapezoidal p dV) and deviatoric stress (Jaumann rate, radial return), and
 //!   moves with the time-centred velocity (seed Eq. 24).
-//! * The remap does not advect particle-carried materials (`advec_cell::fluxes` drops their
-//!   share of every face volume), so a bar neither diffuses nor is smeared.
+//! * The remap does not advect particle-carried materials: `face_flux` measures the bar volume
+//!   the particles' step takes through each face (split by direction as the sweeps are), the
+//!   other materials share only the rest of the face's volume (`advec_cell::fluxes`), and the
+//!   bar's cell volume moves by the measured amount, so a bar neither diffuses nor is smeared
+//!   and the room it takes in a cell is the room the others leave.
 //! * `redeposit` (after the remap): the rebar's mass, momentum, energy, stress and volume are
 //!   shared into the cells by overlap volume at the particles' new positions (seed Eqs. 25-26);
 //!   the nodes' velocities take the momentum that moved with the rebar mass (so total momentum
 //!   is conserved to round-off); the other materials then fill only what the rebar leaves
-//!   (`fill_remainder`: void first, then compression with its p dV work), so fractions sum to 1
-//!   and nothing embeds in a bar.
+//!   (`fill_remainder`: what is left of the mismatch after the remap, the volume the particles'
+//!   own density change and the cells' differ by), so fractions sum to 1 and nothing embeds in
+//!   a bar.
 
 use crate::error::{CelError, Result, Status};
 use crate::fields::MaterialFields;
@@ -92,6 +96,11 @@ pub struct Rebar {
     /// Per material: the carried material's cell density at the start of the step (work
     /// array; empty for the others), kg/m^3.
     pub density_before: Vec<Vec<f64>>,
+    /// Per material: the carried material's cell mass at the start of the step (work array;
+    /// empty for the others), kg. The remap does not move it, so it is what the nodes hold of
+    /// the bar until `move_momentum` moves it (the remap's volume bookkeeping for the bar can
+    /// empty a cell's fraction before its mass is redeposited).
+    pub mass_before: Vec<Vec<f64>>,
     /// Rebar mass moved into each node by the step's particle motion (work array, zero
     /// between calls), kg.
     pub node_mass_change: Vec<f64>,
@@ -99,6 +108,9 @@ pub struct Rebar {
     pub node_momentum_change: [Vec<f64>; 3],
     /// The nodes `move_momentum` touched (work list, reused every step).
     pub touched: Vec<usize>,
+    /// Particle-carried volume crossing each face of the sweep's direction (work array, one
+    /// entry per node index: `face_flux`), m^3.
+    pub face_flux: Vec<f64>,
     /// Compression work `fill_remainder` did on the other materials, J (not paid by anyone:
     /// the coupling's energy gap, reported).
     pub exclusion_work: f64,
@@ -112,8 +124,10 @@ impl Rebar {
     /// The coupled state for `particles` of the `fixed` materials.
     pub fn new(grid: &Grid, global: &Grid, particles: Particles, fixed: Vec<bool>, void: usize) -> Rebar {
         let n = grid.node_len();
-        let density_before = fixed.iter().map(|&f| if f { vec![0.0; grid.cell_len()] } else { Vec::new() }).collect();
+        let density_before: Vec<Vec<f64>> =
+            fixed.iter().map(|&f| if f { vec![0.0; grid.cell_len()] } else { Vec::new() }).collect();
         Rebar {
+            mass_before: density_before.clone(),
             density_before,
             before: std::array::from_fn(|d| particles.position[d].clone()),
             particles,
@@ -123,9 +137,30 @@ impl Rebar {
             node_mass_change: vec![0.0; n],
             node_momentum_change: std::array::from_fn(|_| vec![0.0; n]),
             touched: Vec::new(),
+            face_flux: vec![0.0; n],
             exclusion_work: 0.0,
             max_displacement: 0.0,
             max_plastic_strain: 0.0,
+        }
+    }
+}
+
+/// Records the carried materials' cell densities and masses at the start of a step.
+pub fn record_start(grid: &Grid, rebar: &mut Rebar, mats: &[MaterialFields]) {
+    let dims = grid.cdim();
+    for (m, mf) in mats.iter().enumerate() {
+        if !mf.carried {
+            continue;
+        }
+        rebar.density_before[m].copy_from_slice(&mf.density);
+        let mass = &mut rebar.mass_before[m];
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let c = grid.c(i, j, k);
+                    mass[c] = mf.vf[c] * mf.density[c] * grid.volume(i, j, k);
+                }
+            }
         }
     }
 }
@@ -141,19 +176,23 @@ fn average<const K: usize>(
     mut value: impl FnMut(usize) -> [f64; K],
 ) -> [f64; K] {
     let (ov, m) = overlaps_in(grid, ranges, p.centre(n), p.edges(n), dual);
+    if m == 0 {
+        return [0.0; K];
+    }
+    // the deviations from the first value are averaged, so a uniform field is returned
+    // exactly (a bar translating through void keeps its velocity to the last bit)
+    let first = value(ov[0].0);
     let mut sum = [0.0; K];
     let mut vol = 0.0;
     for &(c, v) in &ov[..m] {
         let q = value(c);
-        for (s, x) in sum.iter_mut().zip(q) {
-            *s += v * x;
+        for ((s, x), x0) in sum.iter_mut().zip(q).zip(first) {
+            *s += v * (x - x0);
         }
         vol += v;
     }
-    if vol > 0.0 {
-        for s in &mut sum {
-            *s /= vol;
-        }
+    for (s, x0) in sum.iter_mut().zip(first) {
+        *s = if vol > 0.0 { x0 + *s / vol } else { x0 };
     }
     sum
 }
@@ -299,6 +338,64 @@ pub fn update(
         }
     }
     Ok(())
+}
+
+/// The particle-carried volume that crosses each `dir`-face of the box in this sweep (m^3,
+/// positive towards higher index), into `rebar.face_flux`: the particles' step from their
+/// start-of-step centres to their end-of-step ones, split by direction as the remap is (the
+/// directions `swept` before this one at their new coordinates, the others at their old), so
+/// that over the three sweeps each cell's rebar volume changes by exactly what the deposit at
+/// the new centres gives it (the overlaps along `dir` telescope). A particle's material volume
+/// is spread uniformly over its influence domain, as `deposit` spreads it.
+pub fn face_flux(grid: &Grid, rebar: &mut Rebar, dir: usize, swept: [bool; 3]) {
+    let cells = cell_ranges(grid);
+    let Rebar { particles: p, before, face_flux: out, .. } = rebar;
+    out.fill(0.0);
+    let (e1, e2) = ((dir + 1) % 3, (dir + 2) % 3);
+    let nodes = &grid.nodes[dir];
+    let faces = cells[dir].start..cells[dir].end + 1;
+    for n in 0..p.len() {
+        let (from, to) = (before[dir][n], p.position[dir][n]);
+        if from == to {
+            continue;
+        }
+        let at = |e: usize| if swept[e] { p.position[e][n] } else { before[e][n] };
+        let dl = p.edges(n);
+        let h = 0.5 * dl[dir];
+        let (x1, x2) = (at(e1), at(e2));
+        let (o1, m1) =
+            crate::rebar::axis_overlaps(&grid.nodes[e1], &cells[e1], x1, x1 - 0.5 * dl[e1], x1 + 0.5 * dl[e1], false);
+        let (o2, m2) =
+            crate::rebar::axis_overlaps(&grid.nodes[e2], &cells[e2], x2, x2 - 0.5 * dl[e2], x2 + 0.5 * dl[e2], false);
+        if m1 == 0 || m2 == 0 {
+            continue;
+        }
+        let scale = p.material_volume(n) / p.volume(n);
+        // the faces the influence domain sweeps over
+        let (lo, hi) = (from.min(to) - h, from.max(to) + h);
+        let first = faces.start + nodes[faces.clone()].partition_point(|&x| x <= lo);
+        for i in first..faces.end {
+            let x = nodes[i];
+            if x >= hi {
+                break;
+            }
+            // the part of the domain below the face before and after the step
+            let below = |c: f64| (x - (c - h)).clamp(0.0, 2.0 * h);
+            let crossing = below(from) - below(to);
+            if crossing == 0.0 {
+                continue;
+            }
+            for &(j, a) in &o1[..m1] {
+                for &(k, b) in &o2[..m2] {
+                    let mut idx = [0; 3];
+                    idx[dir] = i;
+                    idx[e1] = j;
+                    idx[e2] = k;
+                    out[grid.n(idx[0], idx[1], idx[2])] += crossing * a * b * scale;
+                }
+            }
+        }
+    }
 }
 
 /// Sets the velocity of every particle this box owns to the nodes' velocity at it (seed Eq. 23),
@@ -462,7 +559,8 @@ pub fn move_momentum(
     vel: &mut [Vec<f64>; 3],
 ) {
     let cells = cell_ranges(grid);
-    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, touched, .. } = rebar;
+    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, touched, mass_before, .. } =
+        rebar;
     let ns = grid.nstride();
     touched.clear();
     for n in 0..p.len() {
@@ -541,8 +639,8 @@ pub fn move_momentum(
                     }
                     let c = ci + cj * cs[1] + ck * cs[2];
                     let v = grid.volume(ci, cj, ck);
-                    for mf in mats.iter().filter(|m| !m.is_void()) {
-                        mass += mf.vf_at(c) * mf.density[c] * v;
+                    for (m, mf) in mats.iter().enumerate().filter(|(_, m)| !m.is_void()) {
+                        mass += if mf.carried { mass_before[m][c] } else { mf.vf_at(c) * mf.density[c] * v };
                     }
                 }
             }
@@ -559,7 +657,9 @@ pub fn move_momentum(
             if wall {
                 vel[d][node] = 0.0;
             } else if after > 1e-9 * mass && after > 0.0 {
-                vel[d][node] = (mass * vel[d][node] + dp[d][node]) / after;
+                // (mass v + dp) / after, as an increment: what arrived at the node's own
+                // velocity leaves it unchanged to round-off of the difference only
+                vel[d][node] += (dp[d][node] - dm[node] * vel[d][node]) / after;
             }
             dp[d][node] = 0.0;
         }
@@ -569,17 +669,19 @@ pub fn move_momentum(
 
 /// The other materials fill what the particle-carried ones leave in every cell: all of them
 /// (the void included) are scaled by the same factor to 1 - f_rebar, the massive ones keeping
-/// their mass (density / factor) with the trapezoidal p dV work in their internal energy, so a
-/// bar that swells and shrinks back gives the concrete around it its volume back (the first
-/// version gave the room to the void first and compressed only when the void ran out: every
-/// jitter of the particles' volume then compressed the concrete with work and was paid back in
-/// void without work, a ratchet that created 2.5 times the strike scene's energy; this fill
-/// still creates 1.6 times it, see docs/VALIDATION.md "Rebar"). At most half
-/// of the others' volume goes per step; what still does not fit squeezes the rebar's share of
-/// that cell (its cell density rises, mass kept, until the next deposit). With `initial`, the
-/// overlap is removed instead (densities kept, the mass painted there dropped), as the
-/// projectile's volume is carved at initialisation. Returns the work done in this box's own
-/// cells, J (positive: compression), summed exactly (the ghost cells' share is their owner's).
+/// their mass (density / factor) with the trapezoidal p dV work in their internal energy. With
+/// the remap moving the bar's volume by the particles' own face crossings (`face_flux`) the
+/// mismatch left here is the difference between the particles' and the cells' volume change:
+/// the work is then a few J in the strike scene (it was 1.6 times the scene's energy when the
+/// remap gave the others a fixed share of each face and this fill made up the difference; see
+/// docs/VALIDATION.md "Rebar"). No massive material is compressed in one step beyond half its
+/// volume, nor beyond the rebar's pressure in the cell (or its own, if higher): a residue of
+/// concrete in a cell the bar fills is otherwise compressed every step until its pressure
+/// diverges. What still does not fit squeezes the rebar's share of that cell (its cell density
+/// rises, mass kept, until the next deposit). With `initial`, the overlap is removed instead
+/// (densities kept, the mass painted there dropped), as the projectile's volume is carved at
+/// initialisation. Returns the work done in this box's own cells, J (positive: compression),
+/// summed exactly (the ghost cells' share is their owner's).
 pub fn fill_remainder(
     grid: &Grid,
     fixed: &[bool],
@@ -611,7 +713,12 @@ pub fn fill_remainder(
                 // massive materials follow the common factor down to half their volume per
                 // step; the void follows it exactly and takes what the limit leaves over
                 let want = room / others;
-                let scale = if initial { want.max(0.0) } else { want.max(0.5) };
+                // the rebar's pressure: no other material is pressed beyond it (or beyond its
+                // own pressure, if higher) by the fill; the rebar takes the rest (below)
+                let bar_pressure = (0..nm)
+                    .filter(|&m| fixed[m] && mats[m].vf[c] > 0.0)
+                    .map(|m| crate::materials::eos(&models[m], mats[m].density[c], mats[m].sie[c], (0.0, 0.0)).0)
+                    .fold(f64::NEG_INFINITY, f64::max);
                 let v = grid.volume(i, j, k);
                 let mut solid = 0.0;
                 for m in (0..nm).filter(|&m| !fixed[m] && m != void) {
@@ -620,9 +727,10 @@ pub fn fill_remainder(
                     if f <= 0.0 {
                         continue;
                     }
-                    mf.vf[c] = f * scale;
-                    solid += f * scale;
                     if initial {
+                        let scale = want.max(0.0);
+                        mf.vf[c] = f * scale;
+                        solid += f * scale;
                         if scale == 0.0 {
                             mf.density[c] = 0.0;
                             mf.sie[c] = 0.0;
@@ -631,8 +739,29 @@ pub fn fill_remainder(
                     }
                     let (rho, e) = (mf.density[c], mf.sie[c]);
                     let hist = mf.history(c);
-                    let p0 = crate::materials::eos(&models[m], rho, e, hist).0;
-                    let p1 = crate::materials::eos(&models[m], rho / scale, e, hist).0;
+                    let pressure = |scale: f64| crate::materials::eos(&models[m], rho / scale, e, hist).0;
+                    let p0 = pressure(1.0);
+                    let mut scale = want.max(0.5);
+                    let limit = bar_pressure.max(p0);
+                    if scale < 1.0 && pressure(scale) > limit {
+                        // bisect for the compression that reaches the limit (a residue of
+                        // concrete in a cell the bar fills was otherwise halved in volume,
+                        // doubling its density, every step: 30 times the reference density and
+                        // 1e15 Pa within 30 steps)
+                        let (mut lo, mut hi) = (scale, 1.0);
+                        for _ in 0..30 {
+                            let mid = 0.5 * (lo + hi);
+                            if pressure(mid) > limit {
+                                lo = mid;
+                            } else {
+                                hi = mid;
+                            }
+                        }
+                        scale = hi;
+                    }
+                    mf.vf[c] = f * scale;
+                    solid += f * scale;
+                    let p1 = pressure(scale);
                     let w = 0.5 * (p0 + p1) * f * v * (1.0 - scale);
                     mf.density[c] = rho / scale;
                     mf.sie[c] = e + w / (rho * f * v);
@@ -641,7 +770,7 @@ pub fn fill_remainder(
                     }
                 }
                 let fv = mats[void].vf[c];
-                mats[void].vf[c] = if want >= 1.0 { fv * want } else { (room - solid).clamp(0.0, fv) };
+                mats[void].vf[c] = if want >= 1.0 { fv * want } else { (room - solid).clamp(0.0, fv.max(0.0)) };
                 let others = solid + mats[void].vf[c];
                 let left = 1.0 - others;
                 if left < bar && bar > 0.0 {
