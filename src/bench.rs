@@ -4,8 +4,10 @@
 //! reflecting walls, density 0.2 and specific energy 1.0 except density 1.0 and energy 2.5 in
 //! [0, 5] x [0, 2] x [0, 4]; 128^3 cells, 100 cycles), `solid` (the 3D Taylor bar of
 //! scenes/validation), `concrete` (the coarsest Forrestal scene, 16 mm, with its projectile),
-//! `void` (the concrete grid with every cell void) and `rebar` (reported as not run: rebar
-//! particles do not exist yet, issue 6). `quick` shrinks every case to a fraction of a second.
+//! `void` (the concrete grid with every cell void), `rebar` (the reinforced slab of
+//! scenes/rc-slab/v1500.toml, 20 mm, its 12,000 rebar particles, with particle-updates per
+//! second) and `plain_slab` (the same grid and projectile without the bars: the particles' cost
+//! is the difference). `quick` shrinks every case to a fraction of a second.
 //! Alongside, the machine's memory bandwidth is measured in the same run with a STREAM-style
 //! triad (a = b + s c over three arrays far larger than the caches), so that every case is also
 //! given as effective bandwidth against it. Bytes counted per cell-update: every field array
@@ -54,6 +56,11 @@ pub struct CaseResult {
     pub repeats: usize,
     /// Wall seconds of every repeat.
     pub wall_seconds_each: Vec<f64>,
+    /// Rebar particles (0 without rebar).
+    pub particles: usize,
+    /// Particle-updates per second of the rebar kernel (particles x steps / its time; 0
+    /// without rebar).
+    pub particle_updates_per_second: f64,
 }
 
 /// A case that was not run, and why.
@@ -86,6 +93,8 @@ pub struct Report {
 
 const TAYLOR: &str = include_str!("../scenes/validation/taylor_42crmo4.toml");
 const FORRESTAL: &str = include_str!("../scenes/forrestal2003/v378.6.toml");
+const RC_SLAB: &str = include_str!("../scenes/rc-slab/v1500.toml");
+const PLAIN_SLAB: &str = include_str!("../scenes/rc-slab/plain-v1500.toml");
 
 fn gas_scene(n: usize) -> String {
     format!(
@@ -189,6 +198,7 @@ fn time_case(
     let mut timers = [0.0; KERNELS.len()];
     let mut cells = 0;
     let mut bytes = 0;
+    let mut particles = 0;
     for _ in 0..repeats {
         let (mut sim, _) = scene::parse_scaled(text, Path::new("bench.toml"), cell)?;
         sim.threads = threads;
@@ -201,6 +211,7 @@ fn time_case(
         walls.push(t0.elapsed().as_secs_f64());
         let solver = sim.running("bench")?;
         timers = solver.timers;
+        particles = solver.rebar.as_ref().map_or(0, |r| r.particles.len());
         cells = solver.grid.cells.iter().product();
         bytes = crate::fields::bytes_per_cell(&sim.materials);
     }
@@ -214,6 +225,9 @@ fn time_case(
     // a cycle that ran no kernel (a grid of void: nothing to update) moves no field data
     let per_update = if total > 0.0 { 2 * bytes } else { 0 };
     let eff = rate * per_update as f64;
+    let rebar_seconds = KERNELS.iter().position(|k| *k == "rebar").map_or(0.0, |i| timers[i]);
+    let particle_rate =
+        if particles > 0 && rebar_seconds > 0.0 { particles as f64 * steps as f64 / rebar_seconds } else { 0.0 };
     Ok(CaseResult {
         name: name.to_string(),
         cells,
@@ -230,6 +244,8 @@ fn time_case(
         threads,
         repeats,
         wall_seconds_each: walls,
+        particles,
+        particle_updates_per_second: particle_rate,
     })
 }
 
@@ -247,11 +263,14 @@ pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Resul
     let gas = gas_scene(gas_n);
     // a grid of void has no stable step of its own: it is stepped at 1 us
     let inf = f64::INFINITY;
-    let cases: [(&str, &str, Option<f64>, u64, f64); 4] = [
+    let slab_cell = if quick { 0.08 } else { 0.02 };
+    let cases: [(&str, &str, Option<f64>, u64, f64); 6] = [
         ("gas", &gas, None, gas_steps, inf),
         ("solid", TAYLOR, None, other_steps, inf),
         ("concrete", FORRESTAL, Some(0.016), other_steps, inf),
         ("void", &void, Some(0.016), other_steps, 1e-6),
+        ("rebar", RC_SLAB, Some(slab_cell), other_steps, inf),
+        ("plain_slab", PLAIN_SLAB, Some(slab_cell), other_steps, inf),
     ];
     let mut out = Vec::new();
     for (name, text, cell, steps, cap) in cases {
@@ -265,9 +284,6 @@ pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Resul
         triad_bytes_per_second: triad_bw,
         triad_elements,
         cases: out,
-        skipped: vec![Skipped {
-            name: "rebar".into(),
-            reason: "rebar particles are not implemented yet (issue 6)".into(),
-        }],
+        skipped: Vec::new(),
     })
 }

@@ -408,13 +408,11 @@ impl Solver {
                 if let Some(rb) = &mut self.rebar {
                     crate::kernels::particles::face_flux(g, rb, dir, remaining.map(|r| !r));
                 }
-                let fixed = self.rebar.as_ref().map_or(&[][..], |r| &r.fixed[..]);
                 let carried = self.rebar.as_ref().map_or(&[][..], |r| &r.face_flux[..]);
                 advec_cell::fluxes(
                     g,
                     dir,
                     &self.groups,
-                    fixed,
                     &f.mats,
                     &f.volume_flux[dir],
                     carried,
@@ -425,7 +423,6 @@ impl Solver {
                 advec_cell::update(
                     g,
                     dir,
-                    fixed,
                     carried,
                     &mut f.mats,
                     &f.mat_flux,

@@ -263,6 +263,16 @@ pub fn quantity(p: &Particles, name: &str) -> Result<Vec<f64>> {
 /// Seeds `eta` particles per axis (seed Eq. 16: at x_lo + (delta - 1/2) Delta x / eta,
 /// delta = 1..eta) in every cell a bar's bounds touch, keeping those whose centre lies inside
 /// the bar; mass rho0 V_p with the bar material's reference density `rho0[material]`.
+///
+/// Where a bar is thinner than the particle lattice resolves (its radius below the half
+/// diagonal of a particle's box: a 16 mm bar in 20 mm cells with eta 2 or 3, or in the 80 mm
+/// cells of a graded mesh's far field with eta 4) it would keep no particle at some places
+/// along it, or none at all: it falls apart into pieces, or vanishes. In such cells the
+/// particles within the half diagonal of the axis are kept instead (every point of the axis
+/// then has one within reach), and the masses of all of the bar's particles in such cells are
+/// scaled so that together they carry the mass of the bar's volume there (counted on a
+/// lattice 8 times finer per axis). Their density stays rho0, so they carry less material
+/// volume than their boxes.
 pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Particles> {
     if eta < 2 {
         return Err(CelError::arg("eta", format!("must be at least 2 (seed Step 1), got {eta}")));
@@ -279,25 +289,62 @@ pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Parti
             first..last.max(first)
         };
         let (ri, rj, rk) = (range(0), range(1), range(2));
-        for k in rk.clone() {
-            for j in rj.clone() {
-                for i in ri.clone() {
-                    let idx = [i, j, k];
-                    let lo_c: [f64; 3] = std::array::from_fn(|d| grid.nodes[d][idx[d]]);
-                    let dl: [f64; 3] = std::array::from_fn(|d| (grid.nodes[d][idx[d] + 1] - lo_c[d]) / eta as f64);
-                    for c in 0..eta {
-                        for b in 0..eta {
-                            for a in 0..eta {
-                                let m = [a, b, c];
-                                let p: [f64; 3] = std::array::from_fn(|d| lo_c[d] + (m[d] as f64 + 0.5) * dl[d]);
-                                if !bar.contains(p) {
-                                    continue;
-                                }
-                                out.push(p, dl, density, bar);
+        let cells = || {
+            let (ri, rj) = (ri.clone(), rj.clone());
+            rk.clone().flat_map(move |k| {
+                let ri = ri.clone();
+                rj.clone().flat_map(move |j| ri.clone().map(move |i| [i, j, k]))
+            })
+        };
+        let spacing = |idx: [usize; 3], n: usize| -> ([f64; 3], [f64; 3]) {
+            let lo_c: [f64; 3] = std::array::from_fn(|d| grid.nodes[d][idx[d]]);
+            let dl: [f64; 3] = std::array::from_fn(|d| (grid.nodes[d][idx[d] + 1] - lo_c[d]) / n as f64);
+            (lo_c, dl)
+        };
+        // A cell is thin for the bar where a particle box's half diagonal exceeds its radius.
+        let half_diagonal = |dl: [f64; 3]| 0.5 * dl.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let radius = 0.5 * bar.diameter;
+        let (mut thin_particles, mut thin_boxes, mut thin_volume) = (Vec::new(), 0.0, 0.0);
+        for idx in cells() {
+            let (lo_c, dl) = spacing(idx, eta);
+            let reach = half_diagonal(dl);
+            let thin = reach > radius;
+            let keep = Bar { diameter: 2.0 * reach.max(radius), ..*bar };
+            for c in 0..eta {
+                for b in 0..eta {
+                    for a in 0..eta {
+                        let m = [a, b, c];
+                        let p: [f64; 3] = std::array::from_fn(|d| lo_c[d] + (m[d] as f64 + 0.5) * dl[d]);
+                        if keep.contains(p) {
+                            if thin {
+                                thin_particles.push(out.len());
+                                thin_boxes += dl[0] * dl[1] * dl[2];
                             }
+                            out.push(p, dl, density, bar);
                         }
                     }
                 }
+            }
+            if thin {
+                // the bar's volume in this cell, on a lattice 8 times finer than the particles'
+                let fine = 8 * eta;
+                let (lo_f, df) = spacing(idx, fine);
+                let mut inside = 0usize;
+                for c in 0..fine {
+                    for b in 0..fine {
+                        for a in 0..fine {
+                            let m = [a, b, c];
+                            let p: [f64; 3] = std::array::from_fn(|d| lo_f[d] + (m[d] as f64 + 0.5) * df[d]);
+                            inside += usize::from(bar.contains(p));
+                        }
+                    }
+                }
+                thin_volume += inside as f64 * df[0] * df[1] * df[2];
+            }
+        }
+        if thin_boxes > 0.0 {
+            for &n in &thin_particles {
+                out.mass[n] *= thin_volume / thin_boxes;
             }
         }
     }
@@ -534,6 +581,56 @@ mod tests {
             assert!(p.bar.iter().all(|&b| b == 7));
         }
         assert!(seed(&g, &[bar], 1, &[7850.0]).is_err());
+    }
+
+    /// A 16 mm bar in 20 mm cells with eta 2 (particle spacing 10 mm, half diagonal 8.7 mm,
+    /// above the radius: thin) and 3 (6.7 mm and 5.8 mm: resolved). With only the particles
+    /// whose centre lies inside it, a thin bar kept none at some places (in the rc-slab scene,
+    /// whose far-field cells are 80 mm, 4 of 24 bars vanished at eta 3 and 10 at eta 2). Now
+    /// every point of the axis (but the last half diagonal at each end, where the lattice
+    /// points beyond the end are not the bar's) has a particle within the half diagonal of a
+    /// box, as the lattice covers space to that distance; and the bar's mass is that of its
+    /// volume to the bound of a point classification on the lattice that decides it (8 times
+    /// finer for a thin bar, the particles' own otherwise).
+    #[test]
+    fn thin_bar_keeps_particles_all_along_it_and_its_mass() {
+        let h = 0.02;
+        let g = grid(12, h);
+        let rho = 7860.0;
+        for (bar, eta) in [
+            (Bar { start: [0.013, 0.1, 0.1], end: [0.227, 0.1, 0.1], diameter: 0.016, material: 0, id: 1 }, 2),
+            (Bar { start: [0.013, 0.1, 0.1], end: [0.227, 0.1, 0.1], diameter: 0.016, material: 0, id: 1 }, 3),
+            (Bar { start: [0.02, 0.05, 0.07], end: [0.21, 0.17, 0.13], diameter: 0.016, material: 0, id: 2 }, 2),
+        ] {
+            let p = seed(&g, &[bar], eta, &[rho]).unwrap();
+            let s = h / eta as f64;
+            let reach = 0.5 * s * 3f64.sqrt();
+            let mut farthest: f64 = 0.0;
+            let end = reach / bar.length();
+            for q in 0..=200 {
+                let t = end + (1.0 - 2.0 * end) * q as f64 / 200.0;
+                let x: [f64; 3] = std::array::from_fn(|d| bar.start[d] + t * (bar.end[d] - bar.start[d]));
+                let nearest = (0..p.len())
+                    .map(|n| (0..3).map(|d| (p.position[d][n] - x[d]).powi(2)).sum::<f64>().sqrt())
+                    .fold(f64::INFINITY, f64::min);
+                farthest = farthest.max(nearest);
+            }
+            let r = 0.5 * bar.diameter;
+            let exact = std::f64::consts::PI * r * r * bar.length();
+            let m: f64 = p.mass.iter().sum();
+            let err = m / (rho * exact) - 1.0;
+            let lattice = if reach > r { s / 8.0 } else { s };
+            let bound = 2.0 * std::f64::consts::PI * r * (bar.length() + r) * lattice * 3f64.sqrt() / 2.0 / exact;
+            println!(
+                "eta {eta}: {} particles, farthest axis point from a particle {:.2} mm (reach {:.2} mm), mass error {err:+.3e} (bound {bound:.2e})",
+                p.len(),
+                farthest * 1e3,
+                reach * 1e3
+            );
+            assert!(farthest <= reach * (1.0 + 1e-12), "a stretch of the bar has no particle: {farthest} m");
+            assert!(err.abs() <= bound, "eta {eta}: mass error {err}");
+            assert!(p.density.iter().all(|&d| d == rho));
+        }
     }
 
     #[test]

@@ -81,3 +81,29 @@ fn malformed_scenes_are_refused_with_file_line_and_key() {
     std::fs::remove_dir_all(&dir).ok();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+/// Every scene shipped under scenes/ (the variants included) loads: a scene file that no test
+/// runs would otherwise break unnoticed. Loading builds the materials, regions, rebar and
+/// projectile definitions and checks them; it does not allocate the grid.
+#[test]
+fn every_shipped_scene_loads() {
+    fn walk(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+        for e in std::fs::read_dir(dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                walk(&p, out);
+            } else if p.extension().is_some_and(|x| x == "toml") {
+                out.push(p);
+            }
+        }
+    }
+    let mut files = Vec::new();
+    walk(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes"), &mut files);
+    files.sort();
+    assert!(files.len() >= 30, "found only {} scenes", files.len());
+    let failed: Vec<String> = files
+        .iter()
+        .filter_map(|f| cel3d::scene::load_scaled(f, None).err().map(|e| format!("{}: {}", f.display(), e.message)))
+        .collect();
+    assert!(failed.is_empty(), "scenes that do not load:\n{}", failed.join("\n"));
+}

@@ -3,6 +3,8 @@
 #   forrestal_depth.png, forrestal_deceleration.png  (tools/plot_forrestal.py)
 #   forrestal_slice_v378.6.png                       (tools/plot_slice.py)
 #   convergence.png, error_vs_cost.png               (tools/convergence.py, ~12 min)
+#   rc_slab_residual.png                             (tools/plot_rc_slab.py, from the runs of
+#                                                     bash tools/rc_slab.sh 0.02, ~40 min)
 #
 #   bash tools/figures.sh [RUN_ROOT]     (default output/forrestal2003/h0.016)
 #
@@ -23,4 +25,8 @@ python3 tools/plot_forrestal.py "$root" "$r" docs/img
 python3 tools/plot_slice.py "$root/v378.6" docs/img/forrestal_slice_v378.6.png
 cargo build --release --lib --bin cel3d -q
 python3 tools/convergence.py --out docs/img
+if [ ! -f output/rc-slab/h0.02/v1500/summary.json ]; then
+  bash tools/rc_slab.sh 0.02
+fi
+python3 tools/plot_rc_slab.py output/rc-slab/h0.02 --out docs/img/rc_slab_residual.png
 ls -l docs/img/*.png

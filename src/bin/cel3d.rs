@@ -199,11 +199,11 @@ fn bench(quick: bool, threads: Option<usize>, out: &std::path::Path) -> Result<(
         report.triad_elements
     );
     println!(
-        "case      cells      steps  wall_s    cell-updates/s  per_thread  B/update  eff_GB/s  of_triad  peak_MiB"
+        "case       cells      steps  wall_s    cell-updates/s  per_thread  B/update  eff_GB/s  of_triad  peak_MiB"
     );
     for c in &report.cases {
         println!(
-            "{:<9} {:>9}  {:>5}  {:>7.3}  {:>12.4e}  {:>10.4e}  {:>8}  {:>8.2}  {:>7.1}%  {:>8.0}",
+            "{:<10} {:>9}  {:>5}  {:>7.3}  {:>12.4e}  {:>10.4e}  {:>8}  {:>8.2}  {:>7.1}%  {:>8.0}",
             c.name,
             c.cells,
             c.steps,
@@ -219,6 +219,9 @@ fn bench(quick: bool, threads: Option<usize>, out: &std::path::Path) -> Result<(
         shares.sort_by(|a, b| b.1.total_cmp(a.1));
         let s: Vec<String> = shares.iter().map(|(k, v)| format!("{k} {:.1}%", 100.0 * *v)).collect();
         println!("          kernels: {}", s.join(", "));
+        if c.particles > 0 {
+            println!("          particles: {}, {:.4e} particle-updates/s", c.particles, c.particle_updates_per_second);
+        }
     }
     for s in &report.skipped {
         println!("{:<9} not run: {}", s.name, s.reason);

@@ -98,7 +98,6 @@ pub fn fluxes(
     grid: &Grid,
     dir: usize,
     groups: &[Vec<usize>],
-    fixed: &[bool],
     mats: &[MaterialFields],
     vol_flux: &[f64],
     carried: &[f64],
@@ -149,7 +148,7 @@ pub fn fluxes(
                     let mut cap = [0.0; crate::materials::MAX_MATERIALS];
                     for m in 0..nmat {
                         // particle-carried materials move with their particles (`carried`)
-                        if fixed.get(m) == Some(&true) {
+                        if mats[m].carried {
                             continue;
                         }
                         let f = &mats[m].vf;
@@ -226,7 +225,6 @@ pub fn fluxes(
 pub fn update(
     grid: &Grid,
     dir: usize,
-    fixed: &[bool],
     carried: &[f64],
     mats: &mut [MaterialFields],
     mat_flux: &[MaterialFlux],
@@ -235,6 +233,8 @@ pub fn update(
     cell_mass: &mut [f64],
 ) {
     let multi = mats.len() > 1;
+    // particle-carried materials (their volume moves by `carried`)
+    let fixed: Vec<bool> = mats.iter().map(|m| m.carried).collect();
     let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
     let mut extra_outs: Vec<Vec<Out>> = Vec::new();
     for mf in mats.iter_mut() {
@@ -259,7 +259,7 @@ pub fn update(
                 let f_old = if multi { o[0].as_ref().unwrap().get(c) } else { 1.0 };
                 let pre_m = f_old * pre[c];
                 vol[m] = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
-                if fixed.get(m) == Some(&true) && !carried.is_empty() {
+                if fixed[m] && !carried.is_empty() {
                     vol[m] = (vol[m] + carried[lo] - carried[hi]).max(0.0);
                 }
                 if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
@@ -284,7 +284,7 @@ pub fn update(
                     // residue at vf 4e-20 with density 8e-14 kg/m^3, energy 9e18 J/kg and
                     // damage -9e15, whose HJC pressure of 4e51 Pa broke the 250 m/s
                     // Forrestal run)
-                    if is_void[m] || fixed.get(m) == Some(&true) {
+                    if is_void[m] || fixed[m] {
                         continue;
                     }
                     let fl = &mat_flux[m];
@@ -330,7 +330,7 @@ pub fn update(
                     if mass[m] == 0.0 {
                         rho_o.set(c, 0.0);
                         e_o.set(c, 0.0);
-                    } else if vol[m] == 0.0 && fixed.get(m) == Some(&true) {
+                    } else if vol[m] == 0.0 && fixed[m] {
                         // a bar's volume carried out ahead of its mass (redeposited next)
                     } else {
                         rho_o.set(c, mass[m] / vol[m]);
@@ -391,7 +391,7 @@ mod tests {
             let mut mats = vec![solid, void];
             let (pre, post) = (vec![v; nc], vec![v; nc]);
             let mut cell_mass = vec![0.0; nc];
-            update(&g, 0, &[], &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
+            update(&g, 0, &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
             if flushed {
                 assert_eq!((mats[0].vf[c], mats[0].density[c], mats[0].sie[c]), (0.0, 0.0, 0.0));
                 assert_eq!(mats[1].vf[c], 1.0);

@@ -1,0 +1,74 @@
+#!/usr/bin/env python3
+"""Residual velocity against striking velocity, reinforced and plain slab (seed section 5).
+
+Usage: python3 tools/plot_rc_slab.py RUN_ROOT [RUN_ROOT ...] --out docs/img/rc_slab_residual.png
+
+Each RUN_ROOT is an output directory of tools/rc_slab.sh (e.g. output/rc-slab/h0.02) holding
+vV/ and plain-vV/ runs. A run whose projectile has not left the slab is drawn with an open
+marker at its velocity at the end time; one that came to rest inside it at zero. The seed's values (Ning et al. 2020, section 5.2 text:
+with rebar 450 -> 580 m/s, without 550 -> 700 m/s over 1200 -> 1500 m/s) are drawn as lines
+between the two end points the text gives (the intermediate points are read off its Fig. 16
+only approximately, so they are not drawn).
+"""
+import argparse
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+VELOCITIES = [1200, 1300, 1400, 1500]
+
+
+def load(root, name):
+    try:
+        d = json.load(open(os.path.join(root, name, "summary.json")))
+    except OSError:
+        return None
+    p = d["projectile"]
+    if p.get("residual_velocity_m_s") is not None:
+        return p["residual_velocity_m_s"], True
+    if p["status"] == "stopped":
+        # no perforation: the residual velocity is zero
+        return 0.0, True
+    v = p["velocity_m_s"]
+    return sum(x * x for x in v) ** 0.5, False
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("roots", nargs="+")
+    ap.add_argument("--out", default="docs/img/rc_slab_residual.png")
+    a = ap.parse_args()
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ax.plot([1200, 1500], [450, 580], "k-", lw=1, label="seed, with rebar (3 mm cells)")
+    ax.plot([1200, 1500], [550, 700], "k--", lw=1, label="seed, without rebar")
+    markers = "osd^v"
+    for r, root in enumerate(a.roots):
+        cell = os.path.basename(os.path.normpath(root)).lstrip("h")
+        for prefix, colour, label in [("v", "C0", "with rebar"), ("plain-v", "C1", "without rebar")]:
+            pts = [(v, load(root, f"{prefix}{v}")) for v in VELOCITIES]
+            pts = [(v, x) for v, x in pts if x is not None]
+            if not pts:
+                continue
+            xs = [v for v, _ in pts]
+            ys = [x[0] for _, x in pts]
+            ax.plot(xs, ys, "-", color=colour, lw=0.8)
+            for v, (y, done) in pts:
+                ax.plot(v, y, markers[r % 5], color=colour, mfc=colour if done else "none")
+            ax.plot([], [], markers[r % 5] + "-", color=colour, label=f"cel3d {label}, {cell} m cells")
+    ax.plot([], [], "o", color="grey", mfc="none", label="open: still in the slab at the end time")
+    ax.set_xlabel("striking velocity (m/s)")
+    ax.set_ylabel("residual velocity (m/s)")
+    ax.set_title("9.7 kg CRH-1.2 ogive through a 1.0 m 48 MPa slab")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(a.out, dpi=120)
+    print("wrote", a.out)
+
+
+if __name__ == "__main__":
+    main()
