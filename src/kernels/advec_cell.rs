@@ -234,7 +234,10 @@ pub fn update(
 ) {
     let multi = mats.len() > 1;
     // particle-carried materials (their volume moves by `carried`)
-    let fixed: Vec<bool> = mats.iter().map(|m| m.carried).collect();
+    let mut fixed = [false; crate::materials::MAX_MATERIALS];
+    for (f, m) in fixed.iter_mut().zip(mats.iter()) {
+        *f = m.carried;
+    }
     let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
     let mut extra_outs: Vec<Vec<Out>> = Vec::new();
     for mf in mats.iter_mut() {
