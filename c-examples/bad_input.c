@@ -107,6 +107,9 @@ int main(void) {
     vw.struct_size = sizeof vw;
     expect("step_max NULL handle", cel_sim_step_max(NULL, 1.0, &one), CEL_ERR_NULL, "sim");
     expect("stable_dt NULL handle", cel_sim_stable_dt(NULL, &one), CEL_ERR_NULL, "sim");
+    cel_dt_limit dl;
+    dl.struct_size = sizeof dl;
+    expect("dt_limit NULL handle", cel_sim_dt_limit(NULL, &dl), CEL_ERR_NULL, "sim");
     expect("field_view NULL handle", cel_field_view(NULL, "density", &vw), CEL_ERR_NULL, "sim");
     if (strstr(cel_sim_last_error(NULL), "NULL") == NULL) { printf("FAIL last_error(NULL)\n"); ++failures; }
     if (cel_has_feature(NULL) != 0 || cel_has_feature("warp-drive") != 0 ||
@@ -351,6 +354,16 @@ int main(void) {
     vw.struct_size = sizeof vw;
     expect("stable_dt NULL out", cel_sim_stable_dt(sim, NULL), CEL_ERR_NULL, "dt");
     expect("stable_dt ok", cel_sim_stable_dt(sim, &sdt), CEL_OK, NULL);
+    cel_dt_limit dl;
+    expect("dt_limit NULL out", cel_sim_dt_limit(sim, NULL), CEL_ERR_NULL, "out");
+    dl.struct_size = 0;
+    expect("dt_limit struct_size 0", cel_sim_dt_limit(sim, &dl), CEL_ERR_ARG, "struct_size");
+    dl.struct_size = sizeof dl;
+    expect("dt_limit ok", cel_sim_dt_limit(sim, &dl), CEL_OK, NULL);
+    if (!(dl.step >= sdt * (1.0 - 1e-12)) || dl.cell[0] < 0 || dl.axis < 0 || dl.axis > 2) {
+      printf("FAIL dt_limit contents: step %g (stable %g), cell %lld, axis %lld\n", dl.step, sdt, (long long)dl.cell[0], (long long)dl.axis);
+      ++failures;
+    }
     expect("step_max zero", cel_sim_step_max(sim, 0.0, &taken), CEL_ERR_ARG, "dt_max");
     expect("step_max NaN", cel_sim_step_max(sim, NAN, &taken), CEL_ERR_ARG, "dt_max");
     expect("step_max negative", cel_sim_step_max(sim, -1.0, &taken), CEL_ERR_ARG, "dt_max");

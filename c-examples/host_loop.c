@@ -57,6 +57,17 @@ int main(int argc, char **argv) {
   while (t < t_end * (1.0 - 1e-12)) {
     double stable = 0.0, taken = 0.0;
     CHECK(cel_sim_stable_dt(sim, &stable));
+    /* the cell that sets it: the tube is 100 x 1 x 1 cells of 5 x 10 x 10 mm, so x limits */
+    cel_dt_limit lim;
+    lim.struct_size = sizeof lim;
+    CHECK(cel_sim_dt_limit(sim, &lim));
+    if (lim.axis != 0 || lim.cell[0] < 0 || lim.cell[0] >= 100 || lim.cell[1] != 0 || lim.cell[2] != 0 ||
+        lim.material != gas || !(stable <= lim.step * (1.0 + 1e-15))) {
+      fprintf(stderr, "step %ld: dt limit cell %lld %lld %lld axis %lld material %lld step %.17g (stable %.17g)\n", steps,
+              (long long)lim.cell[0], (long long)lim.cell[1], (long long)lim.cell[2], (long long)lim.axis,
+              (long long)lim.material, lim.step, stable);
+      return 1;
+    }
     double cap = t_end - t; /* the host's own limit */
     CHECK(cel_sim_step_max(sim, cap, &taken));
     if (taken != (stable < cap ? stable : cap)) {

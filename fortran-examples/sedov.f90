@@ -10,6 +10,7 @@ program sedov
   implicit none
   type(c_ptr) :: sim
   type(cel_summary) :: s0, s1
+  type(cel_dt_limit) :: lim
   integer(c_int32_t) :: st, gas
   integer(c_int64_t) :: shape(3), n
   integer :: d, i, ipk
@@ -43,6 +44,10 @@ program sedov
   close(i, status='delete')
   call check(cel_sim_advance_to(sim, 1d0, c_null_funptr, c_null_ptr), 'advance_to')
   call check(cel_sim_summary(sim, s1), 'summary')
+  ! the cell that sets the next step: inside the grid, with a positive step and sound speed
+  call check(cel_sim_dt_limit(sim, lim), 'dt_limit')
+  if (any(lim%cell < 0) .or. any(lim%cell >= n) .or. lim%axis < 0 .or. lim%axis > 2) stop 9
+  if (.not. (lim%step > 0 .and. lim%sound_speed > 0)) stop 10
   call check(cel_field_shape(sim, 'density', shape), 'field_shape')
   allocate(rho(shape(1), shape(2), shape(3)))
   call check(cel_field_read(sim, 'density', rho), 'field_read')

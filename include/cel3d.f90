@@ -59,6 +59,19 @@ module cel3d
      real(c_double) :: end_time = 0
   end type cel_projectile_state
 
+  ! The cell that sets the stable step (cel_sim_dt_limit); cell and axis are 0-based, -1 if none.
+  type, bind(C) :: cel_dt_limit
+     integer(c_int64_t) :: struct_size = 88
+     integer(c_int64_t) :: cell(3) = -1
+     integer(c_int64_t) :: axis = -1
+     integer(c_int64_t) :: material = -1
+     real(c_double) :: step = 0
+     real(c_double) :: width = 0
+     real(c_double) :: sound_speed = 0
+     real(c_double) :: viscous_speed = 0
+     real(c_double) :: flow_speed = 0
+  end type cel_dt_limit
+
   ! Zero-copy view of a stored field (cel_field_view); use cel_field_view_f for a pointer array.
   type, bind(C) :: cel_view
      integer(c_int64_t) :: struct_size = 128
@@ -451,6 +464,12 @@ module cel3d
        import :: c_ptr, c_double, c_int32_t
        type(c_ptr), value :: sim
        real(c_double), intent(out) :: dt
+       integer(c_int32_t) :: st
+     end function
+     function cel_sim_dt_limit(sim, out) bind(C, name="cel_sim_dt_limit") result(st)
+       import :: c_ptr, c_int32_t, cel_dt_limit
+       type(c_ptr), value :: sim
+       type(cel_dt_limit), intent(inout) :: out
        integer(c_int32_t) :: st
      end function
      function cel_sim_summary(sim, out) bind(C, name="cel_sim_summary") result(st)

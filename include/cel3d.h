@@ -209,6 +209,29 @@ typedef struct {
   double end_time;
 } cel_projectile_state;
 
+// The cell that sets the stable step (`cel_sim_dt_limit`). Set `struct_size =
+// sizeof(cel_dt_limit)` before the call.
+typedef struct {
+  // `sizeof(cel_dt_limit)` as compiled by the caller (in).
+  int64_t struct_size;
+  // Global cell index (i, j, k), 0-based; -1 when the box holds no mass.
+  int64_t cell[3];
+  // Axis along which it limits (0 x, 1 y, 2 z; -1 when none).
+  int64_t axis;
+  // Its material of largest volume fraction (void excluded; -1 when none).
+  int64_t material;
+  // The step this cell allows, CFL factor applied, s (infinity when none).
+  double step;
+  // Cell width along `axis`, m.
+  double width;
+  // Mixture sound speed of the cell, m/s.
+  double sound_speed;
+  // Viscous speed sqrt(2 q / rho), m/s.
+  double viscous_speed;
+  // Largest |velocity| along `axis` over the cell's nodes, m/s.
+  double flow_speed;
+} cel_dt_limit;
+
 // Progress callback of `cel_sim_advance_to`: called after every step with the simulated time
 // (s) and cycle; return 0 to continue, non-zero to stop (the call then returns
 // `CEL_ERR_CANCELLED`).
@@ -559,13 +582,17 @@ int32_t cel_rebar_add_mat(cel_sim *sim,
 // Particles per axis in each cell a bar touches (seed eta; 2..16, default 4).
 int32_t cel_rebar_set_eta(cel_sim *sim, int32_t eta);
 
-// Number of rebar particles (0 without bars) after `cel_sim_initialize`.
+// Number of rebar particles (0 without bars) after `cel_sim_initialize`. Under MPI: the
+// particles this rank updates (those whose centre its box held at the start of the last
+// step); the counts of all ranks add up to the total, and the quantity `"id"` gives each
+// particle's global index.
 int32_t cel_rebar_count(cel_sim *sim, int64_t *count);
 
 // Copies one particle quantity into `out` (`len` doubles, at least `cel_rebar_count`):
 // `"x"`, `"y"`, `"z"` (m), `"velocity_x"`, `"velocity_y"`, `"velocity_z"` (m/s), `"density"`
 // (kg/m^3), `"specific_internal_energy"` (J/kg), `"plastic_strain"`, `"displacement"` (m,
-// from the seeding position), `"mass"` (kg), `"bar_id"`.
+// from the seeding position), `"mass"` (kg), `"bar_id"`, `"id"` (the particle's global index,
+// in seeding order). The particles are those `cel_rebar_count` counts, in id order.
 int32_t cel_rebar_read(cel_sim *sim, const char *quantity, double *out, int64_t len);
 
 // Creates a simulation handle in the *describing* state and stores it in `*out_sim`.
@@ -621,6 +648,13 @@ int32_t cel_sim_step_max(cel_sim *sim, double dt_max, double *dt_taken);
 // The step (s) the next uncapped `cel_sim_step` would take: CFL on the current state, the
 // growth limit and the `dt_max` control; nothing is advanced. Running state.
 int32_t cel_sim_stable_dt(cel_sim *sim, double *dt);
+
+// Fills `*out` with the cell that limits the next step (running state): after preparing the
+// step as `cel_sim_stable_dt` does, the cell of smallest `width / (c_eff + |u|)`. Only the
+// first `out->struct_size` bytes are written. Under MPI the call is collective and gives the
+// cell of the calling rank's box (the rank whose `step` equals the stable step holds the
+// global one). The health check's error for a collapsed step names the same cell.
+int32_t cel_sim_dt_limit(cel_sim *sim, cel_dt_limit *out);
 
 // Steps until the simulated time reaches `t_end` (s), landing on it exactly. `progress` may
 // be NULL; `user` is passed through. Returns `CEL_WARN_END_TIME` if `t_end` is not later than

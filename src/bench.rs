@@ -211,7 +211,7 @@ fn time_case(
         walls.push(t0.elapsed().as_secs_f64());
         let solver = sim.running("bench")?;
         timers = solver.timers;
-        particles = solver.rebar.as_ref().map_or(0, |r| r.particles.len());
+        particles = solver.rebar.as_ref().map_or(0, |r| r.total);
         cells = solver.grid.cells.iter().product();
         bytes = crate::fields::bytes_per_cell(&sim.materials);
     }

@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -335,6 +335,36 @@ packed!(Coupled {
     share,
     flight
 });
+packed!(crate::rebar::Bar { start, end, diameter, material, id });
+packed!(crate::sim::RebarSpec { bars, eta });
+packed!(crate::rebar::Particles {
+    id,
+    position,
+    origin,
+    size,
+    mass,
+    bar,
+    material,
+    velocity,
+    density,
+    sie,
+    stress,
+    plastic_strain
+});
+
+/// The rebar state of a box that is not rebuilt from the description: its particles (with
+/// their start-of-step centres, which decide the box that updated them), the total count and
+/// the accumulated results. The work arrays are refilled at the next step's start.
+struct RebarState {
+    particles: crate::rebar::Particles,
+    before: [Vec<f64>; 3],
+    total: usize,
+    exclusion_work: f64,
+    max_displacement: f64,
+    max_plastic_strain: f64,
+}
+packed!(RebarState { particles, before, total, exclusion_work, max_displacement, max_plastic_strain });
+
 packed!(Totals { mass, momentum, internal_energy, kinetic_energy, projectile_momentum, projectile_kinetic_energy });
 packed!(ProjectileRow {
     tip,
@@ -450,12 +480,6 @@ fn checksum(bytes: &[u8]) -> u64 {
 /// The checkpoint bytes of a running simulation.
 pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     let s = sim.running("cel_sim_checkpoint")?;
-    if s.rebar.is_some() {
-        return Err(CelError::state(
-            "cel_sim_checkpoint: checkpoints of scenes with rebar particles are not supported yet (the \
-             particles' state is not written); rerun from the start",
-        ));
-    }
     let mut w = Writer::default();
     crate::VERSION.to_string().pack(&mut w);
     // description
@@ -466,6 +490,7 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     sim.controls.pack(&mut w);
     (sim.fill_samples, sim.history_every).pack(&mut w);
     sim.projectile.pack(&mut w);
+    sim.rebar.pack(&mut w);
     // the rank layout this file belongs to (one file per rank under MPI)
     ((sim.comm.size(), sim.comm.rank()), s.decomposition.dims).pack(&mut w);
     // clock, controller, bookkeeping
@@ -488,6 +513,17 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     s.fields.velocity0.pack(&mut w);
     s.fields.velocity1.pack(&mut w);
     s.projectile.pack(&mut w);
+    s.rebar
+        .as_ref()
+        .map(|r| RebarState {
+            particles: r.particles.clone(),
+            before: r.before.clone(),
+            total: r.total,
+            exclusion_work: r.exclusion_work,
+            max_displacement: r.max_displacement,
+            max_plastic_strain: r.max_plastic_strain,
+        })
+        .pack(&mut w);
     // host-visible records
     sim.history.pack(&mut w);
     sim.outputs.pack(&mut w);
@@ -572,6 +608,16 @@ pub fn decode(
     sim.controls = Pack::unpack(r)?;
     (sim.fill_samples, sim.history_every) = Pack::unpack(r)?;
     sim.projectile = Pack::unpack(r)?;
+    sim.rebar = Pack::unpack(r)?;
+    let carried = match &sim.rebar {
+        Some(spec) => {
+            if spec.bars.iter().any(|b| b.material >= sim.materials.len()) {
+                return Err(corrupt("a bar of an undeclared material".into()));
+            }
+            Some(sim.rebar_materials(spec)?)
+        }
+        None => None,
+    };
     let ((ranks, rank), dims): ((usize, usize), [usize; 3]) = Pack::unpack(r)?;
     if ranks != sim.comm.size() || rank != sim.comm.rank() {
         return Err(CelError::new(
@@ -632,6 +678,32 @@ pub fn decode(
             }
         }
         solver.projectile = projectile;
+        let rebar: Option<RebarState> = Pack::unpack(r)?;
+        match (rebar, carried) {
+            (Some(st), Some((fixed, void))) => {
+                let n = st.particles.len();
+                let p = &st.particles;
+                let lengths =
+                    [p.id.len(), p.bar.len(), p.material.len(), p.density.len(), p.sie.len(), p.plastic_strain.len()];
+                let axes = p.position.iter().chain(&p.origin).chain(&p.size).chain(&p.velocity).chain(&st.before);
+                if lengths.iter().any(|&l| l != n)
+                    || axes.chain(&p.stress).any(|a| a.len() != n)
+                    || p.material.iter().any(|&m| m >= fixed.len() || !fixed[m])
+                    || n > st.total
+                {
+                    return Err(corrupt(format!("rebar particles: inconsistent arrays for {n} particles")));
+                }
+                solver.attach_rebar(st.particles, fixed, void);
+                let rb = solver.rebar.as_mut().unwrap();
+                rb.before = st.before;
+                rb.total = st.total;
+                rb.exclusion_work = st.exclusion_work;
+                rb.max_displacement = st.max_displacement;
+                rb.max_plastic_strain = st.max_plastic_strain;
+            }
+            (None, None) => {}
+            _ => return Err(corrupt("rebar state does not match the declaration".into())),
+        }
         solver.time = time;
         solver.cycle = cycle;
         solver.dt_last = dt_last;

@@ -468,6 +468,44 @@ impl Comm {
         let _ = (grid, neighbours, a, loc, ax);
     }
 
+    /// Sends `sends[r]` to rank `r` (every rank passes one vector per rank; its own is kept
+    /// as it is) and returns what the ranks sent to this one, concatenated in rank order (this
+    /// rank's own entry in its place). Serial: `sends[0]`.
+    pub fn all_to_all_varcount(&self, sends: &[Vec<f64>]) -> Vec<f64> {
+        #[cfg(feature = "mpi")]
+        if let Some(c) = self.mpi() {
+            use mpi::collective::CommunicatorCollectives;
+            use mpi::datatype::{Partition, PartitionMut};
+            let counts: Vec<i32> = sends.iter().map(|v| v.len() as i32).collect();
+            let mut recv_counts = vec![0i32; self.size];
+            mpi::request::scope(|scope| {
+                let r = c.immediate_all_to_all_into(scope, &counts[..], &mut recv_counts[..]);
+                wait_all(vec![r]);
+            });
+            let displs =
+                |n: &[i32]| -> Vec<i32> { n.iter().scan(0, |s, &k| Some(std::mem::replace(s, *s + k))).collect() };
+            let send: Vec<f64> = sends.concat();
+            let (sd, rd) = (displs(&counts), displs(&recv_counts));
+            let mut recv = vec![0.0; recv_counts.iter().map(|&k| k as usize).sum()];
+            self.halo_bytes.fetch_add(8 * send.len() as u64, std::sync::atomic::Ordering::Relaxed);
+            let sp = Partition::new(&send[..], &counts[..], &sd[..]);
+            let mut rp = PartitionMut::new(&mut recv[..], &recv_counts[..], &rd[..]);
+            mpi::request::scope(|scope| {
+                let r = c.immediate_all_to_all_varcount_into(scope, &sp, &mut rp);
+                wait_all(vec![r]);
+            });
+            return recv;
+        }
+        sends[0].clone()
+    }
+
+    /// Every rank's `local` concatenated in rank order on rank 0 (None on the others).
+    pub fn gather_varcount(&self, local: &[f64]) -> Option<Vec<f64>> {
+        let sends: Vec<Vec<f64>> = (0..self.size).map(|r| if r == 0 { local.to_vec() } else { Vec::new() }).collect();
+        let all = self.all_to_all_varcount(&sends);
+        if self.is_root() { Some(all) } else { None }
+    }
+
     /// Gathers every rank's interior box of a cell field (x fastest within the box) into the
     /// whole-domain array on rank 0 (None on the other ranks). Serial: the box is the domain.
     pub fn gather_cells(&self, decomposition: &Decomposition, local: Vec<f64>) -> Option<Vec<f64>> {

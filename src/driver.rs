@@ -112,6 +112,9 @@ pub struct Solver {
     pub dt_last: f64,
     /// First step taken, s.
     pub dt_first: f64,
+    /// The cell that set a step below the collapse limit (see [`Solver::dt_limit_report`]),
+    /// for the error the health check raises.
+    pub dt_collapse: Option<String>,
     /// Totals at initialisation.
     pub initial: Totals,
     /// Seconds spent per kernel (see [`KERNELS`]).
@@ -215,6 +218,74 @@ impl Solver {
         (self.controls.cfl * self.edges.comm.min(raw)).min(self.controls.dt_max)
     }
 
+    /// Global (i, j, k) of storage cell `c` (0-based, interior cells only).
+    pub fn global_cell(&self, c: usize) -> [usize; 3] {
+        let g = &self.grid;
+        let s = g.cstride();
+        let (k, r) = (c / s[2], c % s[2]);
+        let (j, i) = (r / s[1], r % s[1]);
+        let gh = crate::mesh::GHOST;
+        [i - gh + g.offset[0], j - gh + g.offset[1], k - gh + g.offset[2]]
+    }
+
+    /// Which cell of this rank's box limits the stable step, and why: its global index, the axis,
+    /// the width, sound speed, viscous speed sqrt(2q/rho), flow speed and mixture pressure, and
+    /// the materials in it (volume fraction, density, specific internal energy; HJC history). `None` when the box holds no mass. Computed from the
+    /// state [`Solver::prepare`] left (call it after `prepare`, before `advance`); serial, for
+    /// reports only.
+    pub fn dt_limit_report(&self) -> Option<String> {
+        self.dt_limit().map(|(_, r)| r)
+    }
+
+    /// The limiting cell of this rank's box (see [`Solver::dt_limit_report`]), its global index
+    /// and its material of largest volume fraction (void excluded).
+    pub fn dt_limit_cell(&self) -> Option<(calc_dt::Limit, [usize; 3], Option<usize>)> {
+        let f = &self.fields;
+        let l = calc_dt::limiting(&self.grid, &f.density, &f.sound_speed, &f.viscosity, &f.velocity0)?;
+        let main = (0..f.mats.len())
+            .filter(|&m| !f.mats[m].is_void())
+            .max_by(|&a, &b| f.mats[a].vf_at(l.cell).total_cmp(&f.mats[b].vf_at(l.cell)).then(b.cmp(&a)));
+        Some((l, self.global_cell(l.cell), main))
+    }
+
+    /// [`Solver::dt_limit_report`] with the limit itself.
+    fn dt_limit(&self) -> Option<(calc_dt::Limit, String)> {
+        let f = &self.fields;
+        let (l, _, _) = self.dt_limit_cell()?;
+        let [i, j, k] = self.global_cell(l.cell);
+        let parts: Vec<String> = f
+            .mats
+            .iter()
+            .enumerate()
+            .filter(|(_, mf)| !mf.is_void() && mf.vf_at(l.cell) > 0.0)
+            .map(|(m, mf)| {
+                let mut t = format!(
+                    "{} vf {:.3e} rho {:.4e} e {:.3e}",
+                    self.materials[m].name,
+                    mf.vf_at(l.cell),
+                    mf.density[l.cell],
+                    mf.sie[l.cell]
+                );
+                if matches!(self.models[m], crate::materials::Model::Hjc(_)) {
+                    let (mu_max, damage) = mf.history(l.cell);
+                    t += &format!(" mu_max {mu_max:.3e} D {damage:.3}");
+                }
+                t
+            })
+            .collect();
+        let report = format!(
+            "cell ({i}, {j}, {k}) along {}: width {:.3e} m, c {:.4e} m/s, sqrt(2q/rho) {:.4e} m/s, |u| {:.4e} m/s, p {:.3e} Pa [{}]",
+            ["x", "y", "z"][l.axis],
+            l.width,
+            l.sound_speed,
+            l.viscous_speed,
+            l.flow_speed,
+            f.pressure[l.cell],
+            parts.join("; ")
+        );
+        Some((l, report))
+    }
+
     /// Prepares a step: eos, viscosity and the stable step (with the growth limit). Returns the
     /// step the solver would take, before any cap from the caller.
     pub fn prepare(&mut self) -> f64 {
@@ -244,6 +315,14 @@ impl Solver {
             dt = dt.min(self.controls.dt_growth * self.dt_last);
         } else {
             dt *= self.controls.dt_initial_fraction;
+        }
+        // under MPI only the rank whose box sets the step raises it (its message names the cell)
+        let collapse_here = self.dt_collapse.is_some() || self.edges.comm.size() == 1;
+        if self.dt_first > 0.0 && dt < self.controls.dt_min_fraction * self.dt_first && collapse_here {
+            // the step is about to be refused: name the cell now, while the state is the one
+            // that set the step (on the rank whose box holds it)
+            self.dt_collapse =
+                self.dt_limit().filter(|(l, _)| self.controls.cfl * l.time <= dt * (1.0 + 1e-12)).map(|(_, r)| r);
         }
         dt
     }
@@ -534,34 +613,101 @@ impl Solver {
             };
             crate::kernels::particles::keep_out(&mut rebar.particles, mine, inside);
         }
-        self.share_particles();
+        self.migrate_particles();
         Ok(())
     }
 
-    /// Gives every box the particle states their owners computed (boxes own the particles
-    /// centred inside them at the start of the step). Every box holds every particle; the
-    /// others hold zero bits, so a bitwise OR over the ranks gives all the owners' values
-    /// exactly (bit for bit the single-box result). Nothing to do in a single box.
-    pub fn share_particles(&mut self) {
+    /// Per rank: the region (m per axis) its box's cells and ghost layers cover (where
+    /// particles are sent); empty for a single box.
+    pub fn box_regions(&self) -> Vec<[[f64; 2]; 3]> {
+        let ranks = self.edges.comm.size();
+        if ranks == 1 {
+            return Vec::new();
+        }
+        let g = &self.global_grid;
+        (0..ranks)
+            .map(|r| {
+                let (off, n) = self.decomposition.box_of(r);
+                std::array::from_fn(|d| {
+                    let lo = off[d].saturating_sub(crate::mesh::GHOST);
+                    let hi = (off[d] + n[d] + crate::mesh::GHOST).min(g.cells[d]);
+                    [g.nodes[d][crate::mesh::GHOST + lo], g.nodes[d][crate::mesh::GHOST + hi]]
+                })
+            })
+            .collect()
+    }
+
+    /// Couples `particles` (of the `fixed` materials; `void` the void material) to the cells:
+    /// marks the carried materials and their tension limits, and makes the rebar state.
+    pub fn attach_rebar(&mut self, particles: crate::rebar::Particles, fixed: Vec<bool>, void: usize) {
+        use crate::kernels::particles;
+        for (m, (mf, &f)) in self.fields.mats.iter_mut().zip(&fixed).enumerate() {
+            mf.carried = f;
+            mf.tension_floor = particles::tension_limit(&self.strengths[m]);
+        }
+        let mut rb = particles::Rebar::new(&self.grid, &self.global_grid, particles, fixed, void);
+        rb.regions = self.box_regions();
+        self.rebar = Some(rb);
+    }
+
+    /// Indices of the particles this box updates: those whose centre it held at the start of
+    /// the step (every particle has exactly one such box).
+    pub fn owned_particles(&self) -> Vec<usize> {
+        let Some(rebar) = &self.rebar else { return Vec::new() };
+        let (owned, lim) = (self.owned_faces(), rebar.limits);
+        (0..rebar.particles.len())
+            .filter(|&n| {
+                crate::kernels::particles::owns(
+                    [rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]],
+                    &owned,
+                    &lim,
+                )
+            })
+            .collect()
+    }
+
+    /// Migration: each box sends the particles it updated to every other box whose region
+    /// they reach (start-of-step or new influence domain), with their full state, and keeps
+    /// only its own and those it receives, in id order. A box then holds just the particles its
+    /// cells need, each updated by one box, so results are bitwise those of a single box
+    /// (every sum over particles runs in id order). Nothing to do in a single box.
+    pub fn migrate_particles(&mut self) {
         if !self.edges.decomposed() {
             return;
         }
-        let owned = self.owned_faces();
+        use crate::kernels::particles;
+        let keep = self.owned_particles();
+        let me = self.edges.comm.rank();
         let rebar = self.rebar.as_mut().unwrap();
-        let lim = rebar.limits;
-        let mine: Vec<bool> = (0..rebar.particles.len())
-            .map(|n| {
-                let x = [rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]];
-                crate::kernels::particles::owns(x, &owned, &lim)
-            })
-            .collect();
-        for a in crate::kernels::particles::state_arrays(&mut rebar.particles) {
-            let mut bits: Vec<u64> = a.iter().zip(&mine).map(|(v, &own)| if own { v.to_bits() } else { 0 }).collect();
-            self.edges.comm.or_bits(&mut bits);
-            for (v, b) in a.iter_mut().zip(bits) {
-                *v = f64::from_bits(b);
+        let mut sends: Vec<Vec<f64>> = vec![Vec::new(); rebar.regions.len()];
+        for &n in &keep {
+            for (r, region) in rebar.regions.iter().enumerate() {
+                if r != me && particles::reaches(rebar, n, region) {
+                    particles::pack(rebar, n, &mut sends[r]);
+                }
             }
         }
+        let received = self.edges.comm.all_to_all_varcount(&sends);
+        particles::rebuild(rebar, &keep, &received);
+    }
+
+    /// The particle quantities of `crate::rebar::QUANTITIES` over every box, in id order, on
+    /// rank 0 (None on the others; collective). Each box sends the particles it updates.
+    pub fn gather_particles(&self) -> Result<Option<Vec<(&'static str, Vec<f64>)>>> {
+        let Some(rebar) = &self.rebar else { return Ok(Some(Vec::new())) };
+        let names = crate::rebar::QUANTITIES;
+        let local: Vec<Vec<f64>> =
+            names.iter().map(|q| crate::rebar::quantity(&rebar.particles, q)).collect::<Result<_>>()?;
+        let mine = self.owned_particles();
+        let mut buf = Vec::with_capacity(mine.len() * names.len());
+        for &n in &mine {
+            buf.extend(local.iter().map(|v| v[n]));
+        }
+        let Some(all) = self.edges.comm.gather_varcount(&buf) else { return Ok(None) };
+        let mut rows: Vec<&[f64]> = all.chunks_exact(names.len()).collect();
+        let id = names.iter().position(|&q| q == "id").unwrap();
+        rows.sort_unstable_by_key(|r| r[id] as u64);
+        Ok(Some(names.iter().enumerate().map(|(q, &name)| (name, rows.iter().map(|r| r[q]).collect())).collect()))
     }
 
     /// After the remap: the rebar's cell state from the particles at their new places, the
@@ -576,9 +722,14 @@ impl Solver {
         let mut work = [particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false)];
         edges.comm.sum_exact(&mut work);
         rebar.exclusion_work += work[0].value();
-        let p = &rebar.particles;
-        rebar.max_displacement = (0..p.len()).map(|n| p.displacement(n)).fold(0.0, f64::max);
-        rebar.max_plastic_strain = p.plastic_strain.iter().fold(0.0, |a: f64, &b| a.max(b));
+        let mut largest = [0.0f64; 2];
+        for n in self.owned_particles() {
+            let p = &self.rebar.as_ref().unwrap().particles;
+            largest = [largest[0].max(p.displacement(n)), largest[1].max(p.plastic_strain[n])];
+        }
+        self.edges.comm.max_each(&mut largest);
+        let rebar = self.rebar.as_mut().unwrap();
+        [rebar.max_displacement, rebar.max_plastic_strain] = largest;
         self.halo_velocity(true);
         self.exchange_masses();
     }
@@ -665,9 +816,10 @@ impl Solver {
             return Err(CelError::new(
                 Status::ErrUnstable,
                 format!(
-                    "unstable at cycle {}: time step collapsed to {dt:e} s (first step {:e} s)",
+                    "unstable at cycle {}: time step collapsed to {dt:e} s (first step {:e} s); the step is set by {}",
                     self.cycle + 1,
-                    self.dt_first
+                    self.dt_first,
+                    self.dt_collapse.as_deref().unwrap_or("the caller's cap, not a cell")
                 ),
             ));
         }

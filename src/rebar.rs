@@ -152,6 +152,9 @@ impl Mat {
 /// Lagrangian particles, structure of arrays: geometry and the rebar material's state.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Particles {
+    /// Global index (the order of seeding): with MPI a box holds only some particles, always
+    /// in id order, so every sum over particles runs in the order of a single box.
+    pub id: Vec<u64>,
     /// Centres, m.
     pub position: [Vec<f64>; 3],
     /// Centres at seeding, m (for the displacement).
@@ -206,6 +209,7 @@ impl Particles {
         (0..3).map(|d| (self.position[d][p] - self.origin[d][p]).powi(2)).sum::<f64>().sqrt()
     }
     fn push(&mut self, at: [f64; 3], dl: [f64; 3], density: f64, bar: &Bar) {
+        self.id.push(self.mass.len() as u64);
         for d in 0..3 {
             self.position[d].push(at[d]);
             self.origin[d].push(at[d]);
@@ -225,7 +229,7 @@ impl Particles {
 }
 
 /// Names of the particle quantities (`quantity`, HDF5 `/particles/<name>`).
-pub const QUANTITIES: [&str; 12] = [
+pub const QUANTITIES: [&str; 13] = [
     "x",
     "y",
     "z",
@@ -238,6 +242,7 @@ pub const QUANTITIES: [&str; 12] = [
     "displacement",
     "mass",
     "bar_id",
+    "id",
 ];
 
 /// One particle quantity by name (see [`QUANTITIES`]), SI units.
@@ -256,6 +261,7 @@ pub fn quantity(p: &Particles, name: &str) -> Result<Vec<f64>> {
         "displacement" => (0..p.len()).map(|n| p.displacement(n)).collect(),
         "mass" => p.mass.clone(),
         "bar_id" => p.bar.iter().map(|&b| b as f64).collect(),
+        "id" => p.id.iter().map(|&b| b as f64).collect(),
         other => return Err(CelError::unknown_among("quantity", other, &QUANTITIES.join(", "))),
     })
 }

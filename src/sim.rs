@@ -672,6 +672,19 @@ impl Simulation {
         Ok(())
     }
 
+    /// The materials the bars carry (per material) and the void material (which fills the room
+    /// a moving bar leaves).
+    pub(crate) fn rebar_materials(&self, spec: &RebarSpec) -> Result<(Vec<bool>, usize)> {
+        let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
+            CelError::state("cel_sim_initialize: rebar needs a void material (it fills the room a moving bar leaves)")
+        })?;
+        let mut fixed = vec![false; self.materials.len()];
+        for b in &spec.bars {
+            fixed[b.material] = true;
+        }
+        Ok((fixed, void))
+    }
+
     /// Seeds the bars' particles (on the whole domain's grid, so every box holds the same list),
     /// gives them the painted velocity, writes the rebar's cell state and removes the painted
     /// material the bars displace.
@@ -680,13 +693,7 @@ impl Simulation {
         if spec.bars.is_empty() {
             return Ok(());
         }
-        let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
-            CelError::state("cel_sim_initialize: rebar needs a void material (it fills the room a moving bar leaves)")
-        })?;
-        let mut fixed = vec![false; self.materials.len()];
-        for b in &spec.bars {
-            fixed[b.material] = true;
-        }
+        let (fixed, void) = self.rebar_materials(spec)?;
         if let Some(r) = self.regions.iter().find(|r| fixed[r.material]) {
             return Err(CelError::arg(
                 "material",
@@ -703,21 +710,19 @@ impl Simulation {
             return Err(CelError::arg("bar", "cel_sim_initialize: no bar lies inside the grid (no particle seeded)"));
         }
         let owned = solver.owned_faces();
-        for (m, (mf, &f)) in solver.fields.mats.iter_mut().zip(&fixed).enumerate() {
-            mf.carried = f;
-            mf.tension_floor = particles::tension_limit(&self.materials[m].strength);
-        }
-        let mut rb = particles::Rebar::new(&solver.grid, &solver.global_grid, p, fixed, void);
+        solver.attach_rebar(p, fixed, void);
         solver.refresh_velocity0();
+        let mut rb = solver.rebar.take().unwrap();
         particles::take_velocity(&solver.grid, &mut rb, &solver.fields.velocity0, &owned);
         solver.rebar = Some(rb);
-        solver.share_particles();
+        // every box seeded every particle: keep those this box needs
+        solver.migrate_particles();
         let rb = solver.rebar.as_ref().unwrap();
         let mats = &mut solver.fields.mats;
         particles::deposit(&solver.grid, rb, mats);
         particles::fill_remainder(&solver.grid, &rb.fixed, rb.void, &solver.models, mats, true);
         if self.comm.is_root() {
-            log::info!("rebar: {} bars, {} particles (eta {})", spec.bars.len(), rb.particles.len(), spec.eta);
+            log::info!("rebar: {} bars, {} particles (eta {})", spec.bars.len(), rb.total, spec.eta);
         }
         Ok(())
     }
@@ -822,6 +827,7 @@ impl Simulation {
             cycle: 0,
             dt_last: 0.0,
             dt_first: 0.0,
+            dt_collapse: None,
             initial: Totals::default(),
             timers: [0.0; crate::driver::KERNELS.len()],
             sie_floor,
@@ -1031,6 +1037,13 @@ impl Simulation {
     pub fn running(&self, call: &str) -> Result<&Solver> {
         self.need(Phase::Running, call)?;
         Ok(self.solver.as_ref().unwrap())
+    }
+
+    /// The cell of this rank's box that limits the next step (see `Solver::dt_limit_report`),
+    /// after preparing the step as [`Simulation::stable_dt`] does (collective under MPI).
+    pub fn dt_limit(&mut self) -> Result<Option<(crate::kernels::calc_dt::Limit, [usize; 3], Option<usize>)>> {
+        self.stable_dt()?;
+        Ok(self.solver.as_ref().unwrap().dt_limit_cell())
     }
 
     /// The step the next `step` would take if not capped (CFL on the current state, growth
@@ -1381,6 +1394,8 @@ impl Simulation {
             local.into_iter().filter_map(|v| comm.gather_cells(&solver.decomposition, v)).collect();
         let summary = self.summary_json()?;
         let solver = self.solver.as_ref().unwrap();
+        // the particles, gathered in id order on rank 0 (collective)
+        let gathered = solver.gather_particles()?;
         let g = &solver.global_grid;
         let file = crate::io::field_file_name(solver.cycle);
         let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
@@ -1391,13 +1406,7 @@ impl Simulation {
                 .zip(&data)
                 .map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values })
                 .collect();
-            let quantities: Vec<(&str, Vec<f64>)> = match &solver.rebar {
-                Some(r) => crate::rebar::QUANTITIES
-                    .iter()
-                    .map(|q| crate::rebar::quantity(&r.particles, q).map(|v| (*q, v)))
-                    .collect::<Result<_>>()?,
-                None => Vec::new(),
-            };
+            let quantities = gathered.unwrap_or_default();
             let particles: Vec<crate::io::hdf5_fields::NamedField> =
                 quantities.iter().map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
             crate::io::hdf5_fields::write(
@@ -1414,7 +1423,7 @@ impl Simulation {
         };
         comm.agree(written)?;
         self.outputs.retain(|r| r.file != file);
-        let particles = solver.rebar.as_ref().map_or(0, |r| r.particles.len() as u64);
+        let particles = solver.rebar.as_ref().map_or(0, |r| r.total as u64);
         self.outputs.push(OutputRecord { time, cycle, file, particles });
         if root {
             crate::io::atomic_write(&dir.join("fields.xmf"), crate::io::xdmf(&self.outputs, cells, &names).as_bytes())?;
@@ -1461,7 +1470,8 @@ impl Simulation {
         let mut v = v;
         if let Some(r) = &s.rebar {
             v["rebar"] = serde_json::json!({
-                "particles": r.particles.len(),
+                "particles": r.total,
+                "particles_held_by_rank0": r.particles.len(),
                 "max_displacement_m": r.max_displacement,
                 "max_plastic_strain": r.max_plastic_strain,
                 "exclusion_work_J": r.exclusion_work,

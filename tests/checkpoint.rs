@@ -74,6 +74,15 @@ fn forrestal_restart_is_bitwise() {
 }
 
 #[test]
+fn rebar_strike_restart_is_bitwise() {
+    // the projectile-strikes-bar scene at 10 mm, restarted after the nose reached the bar
+    // (particles, their start-of-step centres, the fill's work and the maxima are in the file)
+    let a = restart_is_bitwise("scenes/rebar/projectile_strikes_bar.toml", Some(0.01), 240, 300);
+    let moved = a.running("t").unwrap().rebar.as_ref().unwrap().max_displacement;
+    assert!(moved > 1e-4, "the restart must happen after the bar is struck (bar moved {moved} m)");
+}
+
+#[test]
 fn damaged_checkpoints_are_rejected() {
     let (mut sim, _) = scene_sim("scenes/verification/sedov.toml", 1, |s| s);
     steps(&mut sim, 3);

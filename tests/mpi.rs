@@ -106,6 +106,9 @@ fn summary(dir: &Path) -> serde_json::Value {
     ] {
         v.as_object_mut().unwrap().remove(k);
     }
+    if let Some(r) = v.get_mut("rebar") {
+        r.as_object_mut().unwrap().remove("particles_held_by_rank0");
+    }
     v
 }
 
@@ -212,8 +215,8 @@ fn coarsest_forrestal_shot_is_bitwise_identical_on_1_to_4_ranks() {
 
 /// Rebar particles across box faces: the projectile striking a bar (10 mm cells, to 0.22 ms:
 /// 40 us of contact) gives the same fields, particles (`/particles/*` of the field files),
-/// history and summary on 1, 2, 3 and 4 ranks (every box holds every particle; each is updated
-/// by the box holding its centre and shared exactly).
+/// history and summary on 1, 2, 3 and 4 ranks (each particle is updated by the box holding its
+/// centre and sent to the boxes it reaches).
 #[test]
 fn rebar_strike_is_bitwise_identical_on_1_to_4_ranks() {
     let dir = scratch("rebar");
@@ -229,6 +232,43 @@ fn rebar_strike_is_bitwise_identical_on_1_to_4_ranks() {
         &["--cell", "0.01"],
         &[(2, 1, Some("1x1x2")), (2, 1, Some("2x1x1")), (3, 1, None), (4, 1, Some("2x2x1")), (2, 2, None)],
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Particle migration: a bar drifting diagonally through void at 700 m/s per axis crosses the
+/// middle plane of every axis, so its particles leave the boxes that held them for their
+/// neighbours'. Every split gives the single-rank bits (fields, particles, history, summary);
+/// the bar ends sqrt(3) v t from where it started (exact translation, to round-off of the sums
+/// of the steps: 1e-12 m), and rank 0's box, which held the bar at the start, holds none of
+/// its particles at the end (with replication it would hold all of them).
+#[test]
+fn drifting_bar_migrates_between_boxes_bitwise() {
+    let dir = scratch("drift");
+    let s = root().join("scenes/rebar/bar_drifts_across_boxes.toml");
+    compare(
+        "bar drifting across boxes",
+        &s,
+        &dir,
+        &[],
+        &[
+            (2, 1, Some("2x1x1")),
+            (2, 1, Some("1x2x1")),
+            (2, 1, Some("1x1x2")),
+            (3, 1, None),
+            (4, 1, Some("2x2x1")),
+            (4, 1, Some("1x2x2")),
+            (2, 2, Some("2x1x1")),
+        ],
+    );
+    let one = summary(&dir.join("np1"));
+    let travel = 3f64.sqrt() * 700.0 * one["time_s"].as_f64().unwrap();
+    let moved = one["rebar"]["max_displacement_m"].as_f64().unwrap();
+    assert!((moved - travel).abs() < 1e-12, "bar moved {moved} m, translation {travel} m");
+    let text = std::fs::read_to_string(dir.join("np4_t1_2x2x1/summary.json")).unwrap();
+    let four: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let (held, total) = (&four["rebar"]["particles_held_by_rank0"], &four["rebar"]["particles"]);
+    assert_eq!(held.as_u64(), Some(0), "rank 0 still holds {held} of {total} particles");
+    assert!(total.as_u64().unwrap() > 1000);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -255,5 +295,26 @@ fn two_rank_checkpoint_restarts_bit_for_bit() {
     let ck = ck.to_str().unwrap();
     run(&s, &resumed, 2, 1, Some("1x1x2"), &["--cell", "0.032", "--restart", ck]);
     same(&whole, &resumed, "forrestal, 2 ranks, restarted at cycle 150");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Rebar under MPI: the drifting bar on 4 ranks (2x2x1), checkpointed at cycle 100 (one file
+/// per rank, each with its box's particles) and restarted on 4 ranks, continues bit for bit
+/// while its particles migrate.
+#[test]
+fn four_rank_rebar_checkpoint_restarts_bit_for_bit() {
+    let dir = scratch("rebar_checkpoint");
+    let s = root().join("scenes/rebar/bar_drifts_across_boxes.toml");
+    let whole = dir.join("whole");
+    // cycle 100 comes before the first output time (cycle 110 of 207)
+    run(&s, &whole, 4, 1, Some("2x2x1"), &["--checkpoint-every", "100"]);
+    let ck = whole.join("checkpoint_00000100.cel3d");
+    for r in 0..4 {
+        let f = whole.join(format!("checkpoint_00000100.cel3d.rank{r}of4"));
+        assert!(f.is_file(), "missing {}", f.display());
+    }
+    let resumed = dir.join("resumed");
+    run(&s, &resumed, 4, 1, Some("2x2x1"), &["--restart", ck.to_str().unwrap()]);
+    same(&whole, &resumed, "drifting bar, 4 ranks, restarted at cycle 100");
     let _ = std::fs::remove_dir_all(&dir);
 }

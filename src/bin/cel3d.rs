@@ -510,6 +510,14 @@ fn run(args: RunArgs) -> Result<(), CelError> {
                 100.0 * frac,
                 el / frac.max(1e-12) - el
             );
+            // the cell that sets the next step (prepare leaves the state as it is); serial runs
+            // only, since only rank 0 prints and prepare is collective
+            if s.edges.comm.size() == 1 {
+                sim.stable_dt()?;
+                if let Some(r) = sim.running("run")?.dt_limit_report() {
+                    eprintln!("    step limit: {r}");
+                }
+            }
             last_line = Instant::now();
         }
         let due_time = t >= next_out * (1.0 - 1e-12);

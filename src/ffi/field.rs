@@ -91,10 +91,7 @@ pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summ
     guard("cel_sim_summary", sim as *mut cel_sim, |s| {
         out_ptr("out", out)?;
         // SAFETY: checked non-NULL; read the caller's size first.
-        let size = unsafe { std::ptr::read_unaligned(out as *const i64) };
-        if size < 8 || size > 4096 {
-            return Err(CelError::arg("out->struct_size", format!("must be sizeof(cel_summary), got {size}")));
-        }
+        let size = unsafe { super::struct_size(out, "out->struct_size", "cel_summary") }?;
         let solver = s.running("cel_sim_summary")?;
         let pool = s.pool.as_ref().unwrap();
         let t = pool.install(|| solver.totals());
@@ -168,10 +165,7 @@ pub unsafe extern "C" fn cel_field_view(sim: *const cel_sim, name: *const c_char
         let n = arg_str("name", name)?;
         out_ptr("view", view)?;
         // SAFETY: checked non-NULL; read the caller's size first.
-        let size = unsafe { std::ptr::read_unaligned(view as *const i64) };
-        if !(8..=4096).contains(&size) {
-            return Err(CelError::arg("view->struct_size", format!("must be sizeof(cel_view), got {size}")));
-        }
+        let size = unsafe { super::struct_size(view, "view->struct_size", "cel_view") }?;
         let (array, node) = s.field_array(n)?;
         let g = &s.running("cel_field_view")?.grid;
         let (dims, strides) = if node { (g.ndim(), g.nstride()) } else { (g.cdim(), g.cstride()) };

@@ -173,6 +173,20 @@ pub(crate) unsafe fn write_sized<T: Copy>(value: &T, out: *mut T, size: i64) {
     unsafe { std::ptr::copy_nonoverlapping(value as *const T as *const u8, out as *mut u8, n) };
 }
 
+/// The `struct_size` a caller set in the versioned struct at `p` (non-NULL, checked by the
+/// caller), validated to 8..=4096 bytes; `arg` names it in the error (`out->struct_size`).
+///
+/// # Safety
+/// `p` points to at least 8 readable bytes.
+pub(crate) unsafe fn struct_size<T>(p: *const T, arg: &str, type_name: &str) -> Result<i64> {
+    // SAFETY: the caller's struct starts with its i64 size (contract above).
+    let size = unsafe { std::ptr::read_unaligned(p as *const i64) };
+    if !(8..=4096).contains(&size) {
+        return Err(CelError::arg(arg, format!("must be sizeof({type_name}), got {size}")));
+    }
+    Ok(size)
+}
+
 pub(crate) fn out_ptr<T>(name: &str, p: *mut T) -> Result<()> {
     if p.is_null() { Err(CelError::new(Status::ErrNull, format!("argument '{name}' is NULL"))) } else { Ok(()) }
 }

@@ -140,13 +140,7 @@ pub unsafe extern "C" fn cel_projectile_get_state(sim: *const cel_sim, out: *mut
     guard("cel_projectile_get_state", sim as *mut cel_sim, |s| {
         out_ptr("out", out)?;
         // SAFETY: checked non-null; the caller owns the struct.
-        let size = unsafe { (*out).struct_size };
-        if size < 16 {
-            return Err(CelError::arg(
-                "struct_size",
-                format!("set out->struct_size = sizeof(cel_projectile_state), got {size}"),
-            ));
-        }
+        let size = unsafe { super::struct_size(out, "out->struct_size", "cel_projectile_state") }?;
         let solver = s.running("cel_projectile_get_state")?;
         let pc = solver
             .projectile

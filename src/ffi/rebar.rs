@@ -151,12 +151,15 @@ pub unsafe extern "C" fn cel_rebar_set_eta(sim: *mut cel_sim, eta: i32) -> i32 {
     })
 }
 
-/// Number of rebar particles (0 without bars) after `cel_sim_initialize`.
+/// Number of rebar particles (0 without bars) after `cel_sim_initialize`. Under MPI: the
+/// particles this rank updates (those whose centre its box held at the start of the last
+/// step); the counts of all ranks add up to the total, and the quantity `"id"` gives each
+/// particle's global index.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_rebar_count(sim: *mut cel_sim, count: *mut i64) -> i32 {
     guard("cel_rebar_count", sim, |s| {
         out_ptr("count", count)?;
-        let n = s.running("cel_rebar_count")?.rebar.as_ref().map_or(0, |r| r.particles.len());
+        let n = s.running("cel_rebar_count")?.owned_particles().len();
         // SAFETY: checked non-NULL.
         unsafe { *count = n as i64 };
         Ok(CEL_OK)
@@ -166,7 +169,8 @@ pub unsafe extern "C" fn cel_rebar_count(sim: *mut cel_sim, count: *mut i64) -> 
 /// Copies one particle quantity into `out` (`len` doubles, at least `cel_rebar_count`):
 /// `"x"`, `"y"`, `"z"` (m), `"velocity_x"`, `"velocity_y"`, `"velocity_z"` (m/s), `"density"`
 /// (kg/m^3), `"specific_internal_energy"` (J/kg), `"plastic_strain"`, `"displacement"` (m,
-/// from the seeding position), `"mass"` (kg), `"bar_id"`.
+/// from the seeding position), `"mass"` (kg), `"bar_id"`, `"id"` (the particle's global index,
+/// in seeding order). The particles are those `cel_rebar_count` counts, in id order.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_rebar_read(sim: *mut cel_sim, quantity: *const c_char, out: *mut f64, len: i64) -> i32 {
     guard("cel_rebar_read", sim, |s| {
@@ -178,7 +182,8 @@ pub unsafe extern "C" fn cel_rebar_read(sim: *mut cel_sim, quantity: *const c_ch
             .as_ref()
             .map(|r| &r.particles)
             .ok_or_else(|| CelError::state("cel_rebar_read: the scene has no bars"))?;
-        let values = crate::rebar::quantity(p, q)?;
+        let all = crate::rebar::quantity(p, q)?;
+        let values: Vec<f64> = solver.owned_particles().into_iter().map(|n| all[n]).collect();
         if len < values.len() as i64 {
             return Err(CelError::new(
                 Status::ErrSize,

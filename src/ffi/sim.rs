@@ -61,10 +61,7 @@ unsafe fn read_config(config: *const cel_config) -> crate::error::Result<cel_con
         return Ok(c);
     }
     // SAFETY: read the size first, then only the fields the caller's struct has.
-    let size = unsafe { std::ptr::read_unaligned(config as *const i64) };
-    if !(8..=4096).contains(&size) {
-        return Err(CelError::arg("config.struct_size", format!("must be sizeof(cel_config), got {size}")));
-    }
+    let size = unsafe { super::struct_size(config, "config.struct_size", "cel_config") }?;
     let n = (size as usize).min(std::mem::size_of::<cel_config>());
     // SAFETY: copy the caller's prefix of the struct.
     unsafe { std::ptr::copy_nonoverlapping(config as *const u8, &mut c as *mut cel_config as *mut u8, n) };
@@ -219,6 +216,70 @@ pub unsafe extern "C" fn cel_sim_stable_dt(sim: *mut cel_sim, dt: *mut f64) -> i
         let v = s.stable_dt()?;
         // SAFETY: checked non-NULL.
         unsafe { *dt = v };
+        Ok(CEL_OK)
+    })
+}
+
+/// The cell that sets the stable step (`cel_sim_dt_limit`). Set `struct_size =
+/// sizeof(cel_dt_limit)` before the call.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct cel_dt_limit {
+    /// `sizeof(cel_dt_limit)` as compiled by the caller (in).
+    pub struct_size: i64,
+    /// Global cell index (i, j, k), 0-based; -1 when the box holds no mass.
+    pub cell: [i64; 3],
+    /// Axis along which it limits (0 x, 1 y, 2 z; -1 when none).
+    pub axis: i64,
+    /// Its material of largest volume fraction (void excluded; -1 when none).
+    pub material: i64,
+    /// The step this cell allows, CFL factor applied, s (infinity when none).
+    pub step: f64,
+    /// Cell width along `axis`, m.
+    pub width: f64,
+    /// Mixture sound speed of the cell, m/s.
+    pub sound_speed: f64,
+    /// Viscous speed sqrt(2 q / rho), m/s.
+    pub viscous_speed: f64,
+    /// Largest |velocity| along `axis` over the cell's nodes, m/s.
+    pub flow_speed: f64,
+}
+
+/// Fills `*out` with the cell that limits the next step (running state): after preparing the
+/// step as `cel_sim_stable_dt` does, the cell of smallest `width / (c_eff + |u|)`. Only the
+/// first `out->struct_size` bytes are written. Under MPI the call is collective and gives the
+/// cell of the calling rank's box (the rank whose `step` equals the stable step holds the
+/// global one). The health check's error for a collapsed step names the same cell.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn cel_sim_dt_limit(sim: *mut cel_sim, out: *mut cel_dt_limit) -> i32 {
+    guard("cel_sim_dt_limit", sim, |s| {
+        out_ptr("out", out)?;
+        // SAFETY: checked non-null; the caller owns the struct.
+        let size = unsafe { super::struct_size(out, "out->struct_size", "cel_dt_limit") }?;
+        let cfl = s.running("cel_sim_dt_limit")?.controls.cfl;
+        let v = match s.dt_limit()? {
+            Some((l, cell, main)) => cel_dt_limit {
+                struct_size: size,
+                cell: cell.map(|c| c as i64),
+                axis: l.axis as i64,
+                material: main.map_or(-1, |m| m as i64),
+                step: cfl * l.time,
+                width: l.width,
+                sound_speed: l.sound_speed,
+                viscous_speed: l.viscous_speed,
+                flow_speed: l.flow_speed,
+            },
+            None => cel_dt_limit {
+                struct_size: size,
+                cell: [-1; 3],
+                axis: -1,
+                material: -1,
+                step: f64::INFINITY,
+                ..Default::default()
+            },
+        };
+        // SAFETY: the caller declared `size` bytes at `out`.
+        unsafe { super::write_sized(&v, out, size) };
         Ok(CEL_OK)
     })
 }

@@ -51,15 +51,73 @@ pub fn owns(x: [f64; 3], owned: &[[f64; 2]; 3], limits: &[[f64; 2]; 3]) -> bool 
     (0..3).all(|d| x[d] >= owned[d][0] && (x[d] < owned[d][1] || owned[d][1] >= limits[d][1]))
 }
 
-/// The particle arrays `update` changes (centres, velocities, density, energy, stress, plastic
-/// strain), for sharing the owners' results between boxes.
-pub fn state_arrays(p: &mut Particles) -> Vec<&mut Vec<f64>> {
-    let Particles { position, velocity, density, sie, stress, plastic_strain, .. } = p;
-    let mut v: Vec<&mut Vec<f64>> = position.iter_mut().chain(velocity.iter_mut()).collect();
-    v.extend([density, sie]);
-    v.extend(stress.iter_mut());
-    v.push(plastic_strain);
-    v
+/// Values per particle in a migration message ([`pack`]): id, then per axis position, origin,
+/// size, velocity and start-of-step centre, then mass, bar, material, density, energy,
+/// plastic strain and the six stress components.
+pub const PACKED: usize = 28;
+
+/// Appends particle `n`'s full state (with its start-of-step centre) to `out`.
+pub fn pack(rebar: &Rebar, n: usize, out: &mut Vec<f64>) {
+    let p = &rebar.particles;
+    out.push(p.id[n] as f64);
+    for d in 0..3 {
+        out.extend([p.position[d][n], p.origin[d][n], p.size[d][n], p.velocity[d][n], rebar.before[d][n]]);
+    }
+    out.extend([p.mass[n], p.bar[n] as f64, p.material[n] as f64, p.density[n], p.sie[n], p.plastic_strain[n]]);
+    out.extend(p.stress.iter().map(|s| s[n]));
+}
+
+/// Replaces the box's particles by its particles `keep` and the `received` ones (packed by
+/// [`pack`]), in id order.
+pub fn rebuild(rebar: &mut Rebar, keep: &[usize], received: &[f64]) {
+    let mut buf = Vec::with_capacity(keep.len() * PACKED + received.len());
+    for &n in keep {
+        pack(rebar, n, &mut buf);
+    }
+    buf.extend_from_slice(received);
+    let rows: Vec<&[f64]> = buf.chunks_exact(PACKED).collect();
+    let mut order: Vec<usize> = (0..rows.len()).collect();
+    order.sort_unstable_by_key(|&r| rows[r][0] as u64);
+    debug_assert!(order.windows(2).all(|w| rows[w[0]][0] < rows[w[1]][0]), "a particle arrived twice");
+    let mut p = Particles::default();
+    let mut before: [Vec<f64>; 3] = Default::default();
+    for r in order {
+        let v = rows[r];
+        p.id.push(v[0] as u64);
+        for d in 0..3 {
+            let a = &v[1 + 5 * d..6 + 5 * d];
+            p.position[d].push(a[0]);
+            p.origin[d].push(a[1]);
+            p.size[d].push(a[2]);
+            p.velocity[d].push(a[3]);
+            before[d].push(a[4]);
+        }
+        p.mass.push(v[16]);
+        p.bar.push(v[17] as usize);
+        p.material.push(v[18] as usize);
+        p.density.push(v[19]);
+        p.sie.push(v[20]);
+        p.plastic_strain.push(v[21]);
+        for (q, s) in p.stress.iter_mut().enumerate() {
+            s.push(v[22 + q]);
+        }
+    }
+    rebar.particles = p;
+    rebar.before = before;
+}
+
+/// True if particle `n`'s influence domain, at the start of the step or now, touches the
+/// region `region` (m per axis): a box whose cells (with their ghost layers) reach the region
+/// needs the particle for its deposits and its share of the particle's motion.
+pub fn reaches(rebar: &Rebar, n: usize, region: &[[f64; 2]; 3]) -> bool {
+    let p = &rebar.particles;
+    let touches = |x: [f64; 3]| {
+        (0..3).all(|d| {
+            let h = 0.5 * p.size[d][n];
+            x[d] + h >= region[d][0] && x[d] - h <= region[d][1]
+        })
+    };
+    touches(p.centre(n)) || touches([rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]])
 }
 
 /// Tension limit of particle-carried steel in units of its flow stress: the mean stress at
@@ -83,8 +141,14 @@ pub fn tension_limit(s: &Strength) -> f64 {
 /// Rebar state of a running solver.
 #[derive(Clone, Debug)]
 pub struct Rebar {
-    /// The particles (every rank holds all of them).
+    /// The particles this box needs, in id order: those whose centre it holds (it updates
+    /// them) and those whose influence domain reaches its ghost layers (it deposits them).
     pub particles: Particles,
+    /// Total particle count over all boxes (particles are never created or removed).
+    pub total: usize,
+    /// Per rank: the region (m per axis) its cells and ghost layers cover, which decides
+    /// where a particle is sent (`reaches`); empty for a single box.
+    pub regions: Vec<[[f64; 2]; 3]>,
     /// Per material: carried by particles (not advected).
     pub fixed: Vec<bool>,
     /// The void material.
@@ -130,6 +194,8 @@ impl Rebar {
             mass_before: density_before.clone(),
             density_before,
             before: std::array::from_fn(|d| particles.position[d].clone()),
+            total: particles.len(),
+            regions: Vec::new(),
             particles,
             fixed,
             void,

@@ -292,10 +292,12 @@ pub fn relax_against_void(
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
             // the rigid projectile's share of the void is not free surface: nothing relaxes
-            // into it
+            // into it, but a material expanded against the body gives its extra volume back
+            // (a remap residue in a cell the body fills stayed expanded a million times
+            // and collapsed the time step, rc-slab at 14 mm)
             let occ = occupied_at(occupied, c);
             let fv = vfs[void].get(c);
-            if fv <= occ {
+            if fv <= 0.0 {
                 return;
             }
             let n = grid.n(i, j, k);
@@ -306,7 +308,7 @@ pub fn relax_against_void(
             if !(vc > 0.0) {
                 return; // an inverted cell is the health check's to report
             }
-            let mut v_void = (fv - occ) * vc;
+            let mut v_void = (fv - occ).max(0.0) * vc;
             for m in 0..nm {
                 if !matches!(models[m], Model::MieGruneisen(_) | Model::Hjc(_)) {
                     continue;
@@ -329,7 +331,13 @@ pub fn relax_against_void(
                 };
                 let vm = f * vc;
                 let mass = rho * vm;
-                let dv = (mass / rho0 - vm).min(v_void).max(if may_open { -0.5 * vm } else { 0.0 });
+                // giving back void (dv < 0: the material is expanded below its zero-pressure
+                // density, so its pressure is already zero and closing the gap does no work)
+                // goes all the way: limited to half the volume per step, a cancellation residue
+                // of the remap (1e-12 of a cell's mass) stayed expanded a hundred million
+                // times, and its elastic wave speed sqrt(4G / 3 rho) took the time step to
+                // 2.5e-10 s (rc-slab at 14 mm, 0.75 ms)
+                let dv = (mass / rho0 - vm).min(v_void).max(if may_open { -vm } else { 0.0 });
                 if dv == 0.0 {
                     continue;
                 }
@@ -337,7 +345,7 @@ pub fn relax_against_void(
                 vfs[m].set(c, (vm + dv) / vc);
                 d.set(c, mass / (vm + dv));
             }
-            vfs[void].set(c, v_void.max(0.0) / vc + occ);
+            vfs[void].set(c, v_void.max(0.0) / vc + occ.min(fv));
         });
     });
 }
