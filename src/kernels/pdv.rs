@@ -96,8 +96,12 @@ fn strain_shares(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool], occ: f64) 
     let mut share = *f;
     // Only a cell where the target fills the rest (no free void beyond 1% of it) gets the rigid
     // treatment: with free void or only dust of target, the target's pressure would otherwise be
-    // spread over the whole cell and push its dust nodes with the force of a full cell.
-    if free < 0.01 || free_void > 0.01 * free {
+    // spread over the whole cell and push its dust nodes with the force of a full cell. Nor
+    // does target embedded in the body beyond twice the room it leaves (1 - occ): in a cell the
+    // body fills, 1.1% of concrete took the whole cell's volume change and carried its pressure
+    // 90 times over, and a node next to it was thrown at 1.4e6 m/s (rc-slab, 14 mm, 0.52 ms).
+    let target = free - free_void;
+    if free < 0.01 || free_void > 0.01 * free || target > 2.0 * (1.0 - occ) {
         return (share, 1.0);
     }
     for m in 0..nm {
@@ -369,4 +373,36 @@ fn zero_pressure_density(mg: &crate::materials::MieGruneisen, rho: f64, e: f64) 
         r = next;
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{MAX_MATERIALS, strain_shares};
+
+    fn fractions(target: f64) -> [f64; MAX_MATERIALS] {
+        let mut f = [0.0; MAX_MATERIALS];
+        f[0] = target;
+        f[1] = 1.0 - target;
+        f
+    }
+
+    /// A cut cell whose target fills the room the body leaves takes the cell's whole volume
+    /// change in the target (rigid body), with the pressure carried over the whole cell.
+    #[test]
+    fn cut_cell_filled_by_target_is_rigid() {
+        let (share, factor) = strain_shares(2, &fractions(0.5), &[false, true], 0.5);
+        assert_eq!((share[0], share[1], factor), (1.0, 0.0, 2.0));
+    }
+
+    /// Target embedded in a cell the body fills (no room left) keeps equal strain: the rigid
+    /// rule would make 1.1% of concrete take the whole cell's volume change, 90 times over.
+    #[test]
+    fn target_embedded_in_a_full_body_cell_keeps_equal_strain() {
+        let f = fractions(0.011);
+        let (share, factor) = strain_shares(2, &f, &[false, true], 1.0);
+        assert_eq!((share[0], share[1], factor), (f[0], f[1], 1.0));
+        // up to twice the room, still rigid (the exclusion lags the body by a step)
+        let (_, factor) = strain_shares(2, &fractions(0.15), &[false, true], 0.9);
+        assert!((factor - 1.0 / 0.15).abs() < 1e-12, "{factor}");
+    }
 }
