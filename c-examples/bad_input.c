@@ -301,6 +301,8 @@ int main(void) {
   expect("control unknown", cel_sim_set_control(sim, "warp", 1.0), CEL_ERR_UNKNOWN, "warp");
   expect("control cfl 2", cel_sim_set_control(sim, "cfl", 2.0), CEL_ERR_ARG, "cfl");
   expect("control cfl NaN", cel_sim_set_control(sim, "cfl", NAN), CEL_ERR_ARG, "value");
+  expect("control contact_band 3", cel_sim_set_control(sim, "contact_band", 3.0), CEL_ERR_ARG, "contact_band");
+  expect("control exclusion_paid 0.5", cel_sim_set_control(sim, "exclusion_paid", 0.5), CEL_ERR_ARG, "exclusion_paid");
 
   /* a valid small problem */
   for (int d = 0; d < 3; ++d) expect("grid ok", cel_grid_set_uniform(sim, d, 0.0, 1.0, 2), CEL_OK, NULL);

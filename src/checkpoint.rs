@@ -28,7 +28,7 @@ use std::path::Path;
 use crate::driver::Controls;
 use crate::error::{CelError, Result, Status};
 use crate::hjc::{Hjc, HjcParams};
-use crate::io::{HistoryRow, OutputRecord, ProjectileRow};
+use crate::io::{BarRow, HistoryRow, OutputRecord, ProjectileRow};
 use crate::kernels::couple::Exchange;
 use crate::kernels::halo::BoundaryKind;
 use crate::kernels::summary::Totals;
@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 5;
+pub const FORMAT_VERSION: u32 = 6;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -294,7 +294,9 @@ packed!(Controls {
     viscosity,
     kinetic_energy_fix,
     cfl_unchecked,
-    hourglass
+    hourglass,
+    contact_band,
+    exclusion_paid
 });
 packed!(Geometry { diameter, length, nose, mass });
 packed!(State { centre, axis, velocity, omega });
@@ -332,6 +334,10 @@ packed!(Coupled {
     embedded,
     embedded_max,
     exclusion_work,
+    pay,
+    cell_work,
+    pay_rate,
+    exclusion_paid,
     share,
     flight
 });
@@ -376,17 +382,8 @@ packed!(ProjectileRow {
     kinetic_energy,
     total_momentum
 });
-packed!(HistoryRow {
-    time,
-    cycle,
-    dt,
-    mass,
-    kinetic_energy,
-    internal_energy,
-    total_energy,
-    projectile,
-    bar_displacement
-});
+packed!(HistoryRow { time, cycle, dt, mass, kinetic_energy, internal_energy, total_energy, projectile, bars });
+packed!(BarRow { max_displacement, particles, mass });
 packed!(OutputRecord { time, cycle, file, particles });
 
 tagged!(BoundaryKind, "boundary" { 0 => BoundaryKind::Symmetry, 1 => BoundaryKind::Outflow });

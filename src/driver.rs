@@ -59,6 +59,12 @@ pub struct Controls {
     /// Hourglass viscosity coefficient kappa (control `hourglass`, `kernels::hourglass`);
     /// acts only in scenes with a strength material; 0 switches it off.
     pub hourglass: f64,
+    /// Width of the band of nodes outside the projectile's surface that the contact
+    /// constraint acts on, in cells (control `contact_band`, `kernels::couple`).
+    pub contact_band: f64,
+    /// The projectile pays the exclusion's compression work (control `exclusion_paid`,
+    /// `couple::pay_exclusion`); off: the work is the coupling's reported energy gap.
+    pub exclusion_paid: bool,
 }
 
 impl Default for Controls {
@@ -73,6 +79,8 @@ impl Default for Controls {
             kinetic_energy_fix: true,
             cfl_unchecked: false,
             hourglass: crate::kernels::hourglass::DEFAULT_KAPPA,
+            contact_band: crate::kernels::couple::DEFAULT_CONTACT_BAND,
+            exclusion_paid: false,
         }
     }
 }
@@ -357,7 +365,7 @@ impl Solver {
             }
             self.remap();
             if self.rebar.is_some() {
-                timed!(self, 11, self.redeposit_particles());
+                timed!(self, 11, self.redeposit_particles())?;
             }
             if self.projectile.is_some() {
                 timed!(self, 10, self.move_projectile(dt));
@@ -423,6 +431,7 @@ impl Solver {
                     &pc.body,
                     &pc.block,
                     pc.mirror,
+                    self.controls.contact_band,
                     rho_ref,
                     &f.density,
                     &f.velocity0,
@@ -650,6 +659,15 @@ impl Solver {
         self.rebar = Some(rb);
     }
 
+    /// The rebar columns of a history row (None without bars).
+    pub fn bar_row(&self) -> Option<crate::io::BarRow> {
+        self.rebar.as_ref().map(|r| crate::io::BarRow {
+            max_displacement: r.max_displacement,
+            particles: r.census_count as u64,
+            mass: r.census_mass,
+        })
+    }
+
     /// Indices of the particles this box updates: those whose centre it held at the start of
     /// the step (every particle has exactly one such box).
     pub fn owned_particles(&self) -> Vec<usize> {
@@ -712,7 +730,7 @@ impl Solver {
 
     /// After the remap: the rebar's cell state from the particles at their new places, the
     /// momentum that moved with them, the other materials in what remains.
-    fn redeposit_particles(&mut self) {
+    fn redeposit_particles(&mut self) -> Result<()> {
         use crate::kernels::particles;
         let (g, edges) = (&self.grid, &self.edges);
         let f = &mut self.fields;
@@ -723,15 +741,40 @@ impl Solver {
         edges.comm.sum_exact(&mut work);
         rebar.exclusion_work += work[0].value();
         let mut largest = [0.0f64; 2];
+        // the census: every particle updated by exactly one box (count, sum of ids, mass)
+        let mut census: [crate::exact::ExactSum; 3] = std::array::from_fn(|_| crate::exact::ExactSum::new());
         for n in self.owned_particles() {
             let p = &self.rebar.as_ref().unwrap().particles;
             largest = [largest[0].max(p.displacement(n)), largest[1].max(p.plastic_strain[n])];
+            census[0].add(1.0);
+            census[1].add(p.id[n] as f64);
+            census[2].add(p.mass[n]);
         }
         self.edges.comm.max_each(&mut largest);
+        self.edges.comm.sum_exact(&mut census);
         let rebar = self.rebar.as_mut().unwrap();
         [rebar.max_displacement, rebar.max_plastic_strain] = largest;
+        let (count, ids) = (census[0].value(), census[1].value());
+        rebar.census_mass = census[2].value();
+        rebar.census_count = count as usize;
+        // ids are 0..total (seeding order): a lost or doubled particle changes the count or,
+        // with one lost and another doubled, the sum of ids
+        let total = rebar.total as f64;
+        if count != total || ids != total * (total - 1.0) / 2.0 {
+            return Err(CelError::new(
+                Status::ErrUnstable,
+                format!(
+                    "cycle {}: rebar particle census failed: {count} particles updated of {} (sum of ids {ids}, \
+                     expected {}): a particle was lost or held twice",
+                    self.cycle,
+                    rebar.total,
+                    total * (total - 1.0) / 2.0
+                ),
+            ));
+        }
         self.halo_velocity(true);
         self.exchange_masses();
+        Ok(())
     }
 
     /// Refreshes the ghosts of the start-of-step velocities (after painting the initial state).
@@ -770,13 +813,49 @@ impl Solver {
         let g = &self.grid;
         let now = couple::occupancy_block(g, &pc.block);
         couple::occupancy(g, &pc.body, pc.samples, &before, &now, &mut pc.fraction);
-        let mut sums = couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats);
+        let cell_work = if pc.pay { Some(&mut pc.cell_work[..]) } else { None };
+        let mut sums =
+            couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats, cell_work);
         self.edges.comm.sum_exact(&mut sums);
         let [moved, left, work] = [sums[0].value(), sums[1].value(), sums[2].value()];
         pc.displaced += moved;
         pc.exclusion_work += work;
         pc.embedded = left;
         pc.embedded_max = pc.embedded_max.max(left);
+        if pc.pay {
+            // the node masses read the neighbours' cells as `exclude` left them
+            self.exchange_masses();
+            let pc = self.projectile.as_mut().unwrap();
+            let (g, edges) = (&self.grid, &self.edges);
+            let ke0 = pc.body.kinetic_energy();
+            let (mut ex, gain) = couple::pay_exclusion(
+                g,
+                &pc.body,
+                &pc.block,
+                pc.mirror,
+                &pc.cell_work,
+                &self.fields.mats,
+                &mut self.fields.velocity1,
+                &mut pc.pay_rate,
+                |r| {
+                    for a in r.iter_mut() {
+                        halo::exchange(g, a, CELL, edges);
+                    }
+                },
+            );
+            edges.comm.sum_exact(&mut ex);
+            let mut gain = [gain];
+            edges.comm.sum_exact(&mut gain);
+            let e = couple::Exchange::from_sums(&ex, 0);
+            pc.body.apply_impulse(e.impulse, e.angular);
+            for d in 0..3 {
+                pc.force[d] += e.impulse[d] / dt;
+            }
+            // what the body gave, less the target's kinetic energy gain: the work paid
+            pc.exclusion_paid += (ke0 - pc.body.kinetic_energy()) * pc.share - gain[0].value();
+            self.halo_velocity(true);
+        }
+        let pc = self.projectile.as_mut().unwrap();
         let (lo, hi) = pc.body.bounds();
         // the whole domain's faces
         let g = &self.global_grid;

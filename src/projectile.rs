@@ -438,6 +438,14 @@ pub struct Coupled {
     pub embedded_max: f64,
     /// Compression work `exclude` added to the target (domain share), J: the coupling's energy gap.
     pub exclusion_work: f64,
+    /// The body pays the exclusion's compression work (`couple::pay_exclusion`).
+    pub pay: bool,
+    /// Compression work of the last `exclude` per cell, J (allocated when `pay`).
+    pub cell_work: Vec<f64>,
+    /// Velocity change per cell of the payment (work arrays, allocated when `pay`), m/s.
+    pub pay_rate: [Vec<f64>; 3],
+    /// Work the body paid for (domain share), J.
+    pub exclusion_paid: f64,
     /// Fraction of the physical body inside the domain: 1 / 2^(mirror planes).
     pub share: f64,
     /// Flight record (set at initialisation).
@@ -492,6 +500,10 @@ impl Coupled {
             embedded: 0.0,
             embedded_max: 0.0,
             exclusion_work: 0.0,
+            pay: false,
+            cell_work: Vec::new(),
+            pay_rate: Default::default(),
+            exclusion_paid: 0.0,
             share: 1.0 / (1u32 << k) as f64,
             flight,
         };

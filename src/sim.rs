@@ -519,15 +519,24 @@ impl Simulation {
                 }
                 c.hourglass = value;
             }
-            "kinetic_energy_fix" | "cfl_unchecked" => {
+            "kinetic_energy_fix" | "cfl_unchecked" | "exclusion_paid" => {
                 if value != 0.0 && value != 1.0 {
                     return Err(CelError::arg("value", format!("{name} must be 0 or 1, got {value}")));
                 }
-                if name == "cfl_unchecked" {
-                    c.cfl_unchecked = value == 1.0;
-                } else {
-                    c.kinetic_energy_fix = value == 1.0;
+                match name {
+                    "cfl_unchecked" => c.cfl_unchecked = value == 1.0,
+                    "exclusion_paid" => c.exclusion_paid = value == 1.0,
+                    _ => c.kinetic_energy_fix = value == 1.0,
                 }
+            }
+            "contact_band" => {
+                if !(0.0..=2.0).contains(&value) {
+                    return Err(CelError::arg(
+                        "value",
+                        format!("contact_band must be in [0, 2] cells (default 1), got {value}"),
+                    ));
+                }
+                c.contact_band = value;
             }
             "fill_samples" => {
                 if !(1.0..=64.0).contains(&value) || value.fract() != 0.0 {
@@ -551,7 +560,8 @@ impl Simulation {
                     "control",
                     name,
                     "cfl, cfl_unchecked, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, \
-                     viscosity_quadratic, viscosity_linear, hourglass, kinetic_energy_fix, fill_samples, history_every",
+                     viscosity_quadratic, viscosity_linear, hourglass, kinetic_energy_fix, contact_band, exclusion_paid, \
+                     fill_samples, history_every",
                 ));
             }
         }
@@ -664,7 +674,7 @@ impl Simulation {
             internal_energy: solver.initial.internal_energy,
             total_energy: solver.initial.total_energy(),
             projectile: solver.projectile_row(&solver.initial),
-            bar_displacement: solver.rebar.as_ref().map(|r| r.max_displacement),
+            bars: solver.bar_row(),
         });
         self.solver = Some(solver);
         self.pool = Some(pool);
@@ -850,6 +860,12 @@ impl Simulation {
                 void,
                 ps.samples,
             )?;
+            let mut pc = pc;
+            if solver.controls.exclusion_paid {
+                pc.pay = true;
+                pc.cell_work = vec![0.0; solver.grid.cell_len()];
+                pc.pay_rate = std::array::from_fn(|_| vec![0.0; solver.grid.cell_len()]);
+            }
             solver.projectile = Some(pc);
         }
         Ok(solver)
@@ -1107,7 +1123,7 @@ impl Simulation {
                     internal_energy: t.internal_energy,
                     total_energy: t.total_energy(),
                     projectile: solver.projectile_row(&t),
-                    bar_displacement: solver.rebar.as_ref().map(|r| r.max_displacement),
+                    bars: solver.bar_row(),
                 })
             } else {
                 None
@@ -1503,6 +1519,7 @@ impl Simulation {
                 "constraint_dissipation_J": pc.dissipated / pc.share,
                 "target_volume_displaced_m3": pc.displaced / pc.share,
                 "exclusion_work_J": pc.exclusion_work / pc.share,
+                "exclusion_paid_J": pc.exclusion_paid / pc.share,
                 "max_target_volume_inside_m3": pc.embedded_max / pc.share,
                 "projectile_volume_m3": pc.body.geometry.volume(),
                 "momentum_total_kg_m_s": t.total_momentum(),

@@ -235,6 +235,55 @@ fn rebar_strike_is_bitwise_identical_on_1_to_4_ranks() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The reinforced slab (seed section 5) reduced to 40 mm cells and its first 0.12 ms: the
+/// projectile at 1500 m/s, 15,456 rebar particles in both mats, HJC concrete, the graded mesh;
+/// the same bytes on 1, 2, 3 and 4 ranks and with 2 threads.
+#[test]
+fn rc_slab_is_bitwise_identical_on_1_to_4_ranks() {
+    let dir = scratch("rc_slab");
+    let s = scene(
+        &dir,
+        "scenes/rc-slab/v1500.toml",
+        &[("end_time = 4.0e-3", "end_time = 1.2e-4"), ("every_time = 2.5e-4", "every_time = 6.0e-5")],
+    );
+    compare(
+        "rc-slab 1500 m/s, 40 mm cells",
+        &s,
+        &dir,
+        &["--cell", "0.04"],
+        &[(2, 1, Some("1x1x2")), (2, 1, Some("2x1x1")), (3, 1, None), (4, 1, Some("2x2x1")), (2, 2, None)],
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The alternative contact (half-cell band, the exclusion paid by the body: its impulses are
+/// gathered by the nodes from their 8 cells after a halo fill) on the same reduced rc-slab:
+/// the same bytes on 1, 2, 3 and 4 ranks and with 2 threads.
+#[test]
+fn half_cell_contact_is_bitwise_identical_on_1_to_4_ranks() {
+    let dir = scratch("rc_slab_half");
+    let s = scene(
+        &dir,
+        "scenes/rc-slab/v1500.toml",
+        &[
+            ("end_time = 4.0e-3", "end_time = 1.2e-4"),
+            ("every_time = 2.5e-4", "every_time = 6.0e-5"),
+            ("[run]", "[controls]\ncontact_band = 0.5\nexclusion_paid = 1\n\n[run]"),
+        ],
+    );
+    compare(
+        "rc-slab 1500 m/s, 40 mm cells, half-cell contact",
+        &s,
+        &dir,
+        &["--cell", "0.04"],
+        &[(2, 1, Some("1x1x2")), (3, 1, None), (4, 1, Some("2x2x1")), (2, 2, None)],
+    );
+    let one = summary(&dir.join("np1"));
+    let paid = one["projectile"]["exclusion_paid_J"].as_f64().unwrap();
+    assert!(paid > 0.0, "the body paid nothing: {paid} J");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// Particle migration: a bar drifting diagonally through void at 700 m/s per axis crosses the
 /// middle plane of every axis, so its particles leave the boxes that held them for their
 /// neighbours'. Every split gives the single-rank bits (fields, particles, history, summary);
@@ -269,6 +318,24 @@ fn drifting_bar_migrates_between_boxes_bitwise() {
     let (held, total) = (&four["rebar"]["particles_held_by_rank0"], &four["rebar"]["particles"]);
     assert_eq!(held.as_u64(), Some(0), "rank 0 still holds {held} of {total} particles");
     assert!(total.as_u64().unwrap() > 1000);
+    // the census of every step on 4 ranks (history.csv, one row per cycle): each particle
+    // updated by exactly one box (the solver also checks the sum of the ids every step), and
+    // the mass, summed exactly, the seeded mass to the last bit
+    let total = total.as_u64().unwrap();
+    for split in ["np4_t1_2x2x1", "np4_t1_1x2x2", "np3_t1_auto"] {
+        let text = std::fs::read_to_string(dir.join(split).join("history.csv")).unwrap();
+        let mut lines = text.lines();
+        let head: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let col = |name: &str| head.iter().position(|&h| h == name).unwrap_or_else(|| panic!("no {name} column"));
+        let (count, mass) = (col("bar_particles"), col("bar_mass_kg"));
+        let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+        assert_eq!(rows.len() as u64, one["cycles"].as_u64().unwrap() + 1, "{split}: one row per cycle");
+        let seeded = rows[0][mass];
+        for r in &rows {
+            assert_eq!(r[count].parse::<u64>().unwrap(), total, "{split} cycle {}: particle count", r[1]);
+            assert_eq!(r[mass], seeded, "{split} cycle {}: particle mass", r[1]);
+        }
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -5,13 +5,20 @@
 mod common;
 use common::*;
 
-fn reduced() -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
+fn reduced_with(controls: &[(&str, f64)]) -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003/v378.6.toml");
     let text = std::fs::read_to_string(&path).unwrap().replace("end_time = 0.03", "end_time = 1.5e-4");
     let (mut sim, spec) = cel3d::scene::parse_scaled(&text, &path, Some(0.016)).unwrap();
     sim.threads = 2;
+    for (name, value) in controls {
+        sim.set_control(name, *value).unwrap();
+    }
     sim.initialize().unwrap();
     (sim, spec)
+}
+
+fn reduced() -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
+    reduced_with(&[])
 }
 
 #[test]
@@ -58,13 +65,41 @@ fn occupancy_matches_the_exact_volume() {
 
 #[test]
 fn penetration_conserves_momentum_and_keeps_the_target_out() {
-    let (mut sim, spec) = reduced();
+    penetrate(&[]);
+}
+
+/// The alternative contact (docs/DESIGN.md, "The price of one cell"): half a cell of band and
+/// the exclusion paid by the body.
+#[test]
+fn half_cell_contact_pays_the_exclusion_and_conserves_momentum() {
+    penetrate(&[("contact_band", 0.5), ("exclusion_paid", 1.0)]);
+}
+
+fn penetrate(controls: &[(&str, f64)]) {
+    let paid = controls.contains(&("exclusion_paid", 1.0));
+    let (mut sim, spec) = reduced_with(controls);
     let (p0, m0) = {
         let s = sim.running("t").unwrap();
         let pc = s.projectile.as_ref().unwrap();
         (pc.share * pc.body.geometry.mass * pc.body.state.velocity[2], s.initial.total_momentum()[2])
     };
+    let e0 = sim.running("t").unwrap().initial.total_energy();
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    {
+        let s = sim.running("t").unwrap();
+        let pc = s.projectile.as_ref().unwrap();
+        let gap = pc.exclusion_work - pc.exclusion_paid;
+        let de = s.totals().total_energy() - e0 - s.energy_unbalanced_total() - gap;
+        println!(
+            "energy: change {:.4e} J, remap unbalanced {:.4e}, exclusion work {:.4e} paid {:.4e}, balance {:.3e} of {:.4e}",
+            s.totals().total_energy() - e0,
+            s.energy_unbalanced_total(),
+            pc.exclusion_work,
+            pc.exclusion_paid,
+            de,
+            e0
+        );
+    }
     for name in sim.field_names() {
         assert!(field(&sim, &name).iter().all(|x| x.is_finite()), "{name} has a non-finite value");
     }
@@ -87,6 +122,22 @@ fn penetration_conserves_momentum_and_keeps_the_target_out() {
         pc.exclusion_work / pc.share,
         pc.dissipated / pc.share
     );
+    // with `exclusion_paid` the body pays for the target it squeezes out of its volume
+    // (couple::pay_exclusion): the
+    // impulse is solved for the work, so only cells the body no longer approaches fast enough
+    // stay unpaid; at 378.6 m/s every cut cell is approached at about the striking speed, so at
+    // most 1% of the work may stay unpaid (energy created)
+    let gap = (pc.exclusion_work - pc.exclusion_paid).abs();
+    if paid {
+        assert!(
+            pc.exclusion_work > 0.0 && gap < 0.01 * pc.exclusion_work,
+            "exclusion work {} J, paid {} J",
+            pc.exclusion_work,
+            pc.exclusion_paid
+        );
+    } else {
+        assert_eq!(pc.exclusion_paid, 0.0, "the default contact pays nothing");
+    }
     // acceptance: total momentum to 1% of the projectile's until waves reach the outer faces
     // (the elastic wave reaches the lateral faces at 0.5 m after ~0.17 ms)
     assert!(dm.abs() < 0.01, "momentum change {dm}");

@@ -5,6 +5,8 @@
 # Runs two scenes at a time on one thread each (this machine has 2 cores), then prints one line
 # per scene: striking and residual velocity, status, exit time, cells, cycles, wall time, energy
 # balance, largest bar displacement and plastic strain.
+# CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" runs copies of the scenes with those
+# [controls] appended (docs/VALIDATION.md, "Contact band"; the scenes have no [controls] table).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cell="${1:-0.02}"
@@ -20,6 +22,16 @@ cargo build --release --quiet
 mkdir -p "$out/h$cell"
 bin="$out/h$cell/cel3d.bin"
 cp target/release/cel3d "$bin"
+if [ -n "${CEL3D_CONTROLS:-}" ]; then
+  mkdir -p "$out/h$cell/scenes"
+  copies=()
+  for s in "${scenes[@]}"; do
+    c="$out/h$cell/scenes/$(basename "$s")"
+    { cat "$s"; printf '\n[controls]\n'; printf '%s\n' "${CEL3D_CONTROLS//, /$'\n'}"; } > "$c"
+    copies+=("$c")
+  done
+  scenes=("${copies[@]}")
+fi
 # two runs at a time, one thread each, in the order given
 printf '%s\n' "${scenes[@]}" | xargs -P 2 -I{} sh -c \
   'd="$1/$(basename "$2" .toml)"; "$3" run "$2" --cell "$4" --threads 1 --out "$d" --quiet 2> "$d.log" || true' \

@@ -151,7 +151,10 @@ pub unsafe extern "C" fn cel_sim_last_error(sim: *const cel_sim) -> *const c_cha
 /// (collapse threshold, default 1e-6), "dt_max" (s), "viscosity_quadratic" (default 1.0),
 /// "viscosity_linear" (default 0.5), "hourglass" (hourglass viscosity of solids, 0-0.5,
 /// default 0.1, 0 = off), "kinetic_energy_fix" (1 or 0, default 1), "cfl_unchecked"
-/// (1 accepts cfl >= 1, for scenes built to go unstable; default 0),
+/// (1 accepts cfl >= 1, for scenes built to go unstable; default 0), "contact_band" (nodes
+/// outside the projectile's surface its contact acts on, in cells, 0-2, default 1),
+/// "exclusion_paid" (1: the projectile pays the work of squeezing target out of its volume;
+/// 0, default: that work is reported as energy created),
 /// "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 /// "history_every" (cycles between history rows, >= 1, default 1).
 #[unsafe(no_mangle)]

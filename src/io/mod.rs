@@ -67,9 +67,19 @@ pub struct HistoryRow {
     pub total_energy: f64,
     /// Projectile columns, when the scene has one.
     pub projectile: Option<ProjectileRow>,
-    /// Largest rebar particle displacement from its seeding position (m), when the scene has
-    /// bars.
-    pub bar_displacement: Option<f64>,
+    /// Rebar columns, when the scene has bars.
+    pub bars: Option<BarRow>,
+}
+
+/// The rebar's part of a history row.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BarRow {
+    /// Largest particle displacement from its seeding position, m.
+    pub max_displacement: f64,
+    /// Particles updated in the step, over every box (each exactly once: the census), count.
+    pub particles: u64,
+    /// Their mass (summed exactly), kg.
+    pub mass: f64,
 }
 
 /// The projectile's part of a history row (SI; directions in the world frame).
@@ -105,9 +115,9 @@ pub fn history_csv(rows: &[HistoryRow]) -> String {
 deceleration_filtered_m_s2,deceleration_filtered_g,depth_m,force_x_N,force_y_N,force_z_N,projectile_kinetic_energy_J,\
 total_momentum_along_flight_kg_m_s";
     }
-    let with_bars = rows.iter().any(|r| r.bar_displacement.is_some());
+    let with_bars = rows.iter().any(|r| r.bars.is_some());
     if with_bars {
-        s += ",max_bar_displacement_m";
+        s += ",max_bar_displacement_m,bar_particles,bar_mass_kg";
     }
     s.push('\n');
     for r in rows {
@@ -138,7 +148,8 @@ total_momentum_along_flight_kg_m_s";
             );
         }
         if with_bars {
-            s += &format!(",{:.10e}", r.bar_displacement.unwrap_or(0.0));
+            let b = r.bars.unwrap_or_default();
+            s += &format!(",{:.10e},{},{:.17e}", b.max_displacement, b.particles, b.mass);
         }
         s.push('\n');
     }

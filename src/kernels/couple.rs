@@ -6,7 +6,7 @@
 //!   error of an axis-aligned body better, but makes the occupancy of a moving body jump from
 //!   step to step, and that destabilised the exclusion: not used. Never advected, so the boundary never diffuses.
 //! * `constrain` (after `accelerate`): target material may not move into the projectile. At each
-//!   node within one cell (`CONTACT_BAND`) of the surface, the normal velocity relative to the body is made
+//!   node within one cell (control `contact_band`) of the surface, the normal velocity relative to the body is made
 //!   non-negative (frictionless; with Coulomb friction the tangential relative velocity is cut
 //!   by at most mu times the normal change); nodes inside move with the body. The impulses
 //!   given to the nodes are taken from the projectile, so the total momentum is conserved
@@ -15,9 +15,11 @@
 //! * `exclude` (after the remap): the projectile's volume is void to the target. A cell whose
 //!   void fraction is below the projectile's fraction has its target materials compressed
 //!   (mass kept, the compression work added to their internal energy) into the rest of the
-//!   cell, at most by half per step. That work is not taken from the projectile (its momentum
-//!   exchange is the constraint's alone): it is counted and reported as the coupling's energy
-//!   gap.
+//!   cell, at most by half per step. The work is counted.
+//! * `pay_exclusion` (control `exclusion_paid`, default off): the projectile pays that work by
+//!   an impulse on the cell's target along the body's normal (and the opposite one on the
+//!   body), so momentum stays conserved and the work is no longer energy created; what it
+//!   cannot pay (the target is not approached fast enough) is reported as the energy gap.
 
 use crate::exact::ExactSum;
 use crate::fields::MaterialFields;
@@ -116,14 +118,18 @@ pub fn occupancy(
     });
 }
 
-/// Width of the band of nodes outside the surface that the contact constraint acts on, in
-/// units of the largest adjacent cell width. One cell: every node of a cell the surface cuts
-/// is constrained, so the face velocities of the remap move the target out of the body's
-/// way at the body's normal speed. With half a cell (the first version) the faces of the cut
-/// cells averaged constrained and free nodes, the remap left about half the swept target
-/// inside the body, and `exclude` had to squeeze it out free of charge (the projectile did
-/// not pay for it: 120% of its kinetic energy was created as compression work at 139 m/s).
-pub const CONTACT_BAND: f64 = 1.0;
+/// Default width of the band of nodes outside the surface that the contact constraint acts
+/// on, in units of the largest adjacent cell width (control `contact_band`). One cell: every
+/// node of a cell the surface cuts is constrained, so the face velocities of the remap move
+/// the target out of the body's way at the body's normal speed and nothing is left to
+/// squeeze. It also drives nodes whose control volume (the dual cell, half a cell each way)
+/// lies wholly outside the body, so the body pushes like one up to a cell fatter, an extra
+/// resistance that vanishes only as the cells shrink. Half a cell (`contact_band = 0.5`, the
+/// nodes whose control volume reaches the body) leaves part of the swept target in the cut
+/// cells for `exclude`, whose work is then energy created unless the body pays it
+/// (`exclusion_paid = 1`, `pay_exclusion`): the alternative measured in docs/VALIDATION.md
+/// ("Contact band"), not yet the default.
+pub const DEFAULT_CONTACT_BAND: f64 = 1.0;
 
 /// Result of one `constrain` call (symmetry images included).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -178,6 +184,7 @@ pub fn constrain(
     p: &Projectile,
     blk: &[std::ops::Range<usize>; 3],
     mirror: [bool; 3],
+    band_cells: f64,
     rho_ref: f64,
     density: &[f64],
     vel0: &[Vec<f64>; 3],
@@ -200,7 +207,7 @@ pub fn constrain(
                     .max(grid.width[1][j])
                     .max(grid.width[2][k - 1])
                     .max(grid.width[2][k]);
-                let band = CONTACT_BAND * wmax;
+                let band = band_cells * wmax;
                 let sd = p.signed_distance(x);
                 if sd >= band {
                     continue;
@@ -365,7 +372,9 @@ pub fn exclude(
     void: usize,
     models: &[crate::materials::Model],
     mats: &mut [MaterialFields],
+    cell_work: Option<&mut [f64]>,
 ) -> [ExactSum; 3] {
+    let cw = cell_work.map(Out::new);
     let mut vfs = Vec::new();
     let mut dens = Vec::new();
     let mut sies = Vec::new();
@@ -383,6 +392,9 @@ pub fn exclude(
         for j in blk[1].clone() {
             for i in blk[0].clone() {
                 let c = grid.c(i, j, k);
+                if let Some(cw) = &cw {
+                    cw.set(c, 0.0);
+                }
                 let phi = fraction[c];
                 if phi <= 0.0 {
                     continue;
@@ -415,6 +427,7 @@ pub fn exclude(
                     continue;
                 }
                 let v = grid.volume(i, j, k);
+                let mut wc = 0.0;
                 for (m, d) in dens.iter().enumerate() {
                     if let Some(d) = d {
                         let f = vfs[m].get(c);
@@ -431,10 +444,14 @@ pub fn exclude(
                             let w = 0.5 * (p0 + p1) * dv;
                             e_o.set(c, e + w / mass);
                             acc[2].add(w);
+                            wc += w;
                             vfs[m].set(c, f * scale);
                             d.set(c, rho / scale);
                         }
                     }
+                }
+                if let Some(cw) = &cw {
+                    cw.set(c, wc);
                 }
                 let new_target = target * scale;
                 vfs[void].set(c, 1.0 - new_target - fixed);
@@ -529,4 +546,156 @@ pub fn faces_along(
         }
     }
     (face, rear)
+}
+
+/// The target's mass in cell `c` of volume `v` (all materials), kg.
+fn cell_mass(mats: &[MaterialFields], c: usize, v: f64) -> f64 {
+    mats.iter().filter(|m| !m.is_void()).map(|m| m.vf_at(c) * m.density[c]).sum::<f64>() * v
+}
+
+/// Makes the projectile pay the compression work `exclude` did in each cell (`cell_work`, J):
+/// an impulse j n on the target of the cell, along the body's outward normal n at the cell
+/// centre, with the opposite impulse on the body (so momentum is conserved), and j chosen so
+/// that the body's loss of kinetic energy equals the work plus the target's kinetic energy
+/// gain: j w - j^2 / (2 M) = W, w the body's normal approach speed relative to the cell's
+/// nodes (their mass-weighted mean velocity), M the mass of those nodes. The impulse reaches
+/// the cell's 8 nodes in proportion to their mass (each gets the velocity change j n / M).
+/// Where the body does not approach the cell (w <= 0) nothing is paid; where w^2 < 2 W / M
+/// only M w is (the node's relative approach is then used up); the rest stays unpaid and the
+/// driver reports it. `rate` (3 cell arrays) is a work array for the velocity change per
+/// cell; `fill` fills its ghosts across internal faces between the two passes. Returns the
+/// body's exchange sums (own cells) and the target's exact kinetic energy gain (own nodes, J).
+#[allow(clippy::too_many_arguments)]
+pub fn pay_exclusion(
+    grid: &Grid,
+    p: &Projectile,
+    blk: &[std::ops::Range<usize>; 3],
+    mirror: [bool; 3],
+    cell_work: &[f64],
+    mats: &[MaterialFields],
+    vel: &mut [Vec<f64>; 3],
+    rate: &mut [Vec<f64>; 3],
+    fill: impl FnOnce(&mut [Vec<f64>; 3]),
+) -> (ExchangeSums, ExactSum) {
+    let mut ex: ExchangeSums = std::array::from_fn(|_| ExactSum::new());
+    let pad = [grid.cells[0] + 2 * GHOST, grid.cells[1] + 2 * GHOST, grid.cells[2] + 2 * GHOST];
+    let wide = |d: usize| blk[d].start.saturating_sub(2)..(blk[d].end + 2).min(pad[d]);
+    // all of it: the halo fill copies neighbours' cells, which may lie outside their blocks
+    for r in rate.iter_mut() {
+        r.fill(0.0);
+    }
+    let on_plane = |d: usize, i: usize| mirror[d] && grid.offset[d] == 0 && i == GHOST;
+    // the mass of node (i, j, k): an eighth of its 8 cells' (across a mirror plane the cells
+    // are the images of the interior ones)
+    let node_mass = |i: usize, j: usize, k: usize| {
+        let mut m = 0.0;
+        for q in 0..8 {
+            let mut ci = [i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2)];
+            for d in 0..3 {
+                if on_plane(d, [i, j, k][d]) && ci[d] < GHOST {
+                    ci[d] = 2 * GHOST - 1 - ci[d];
+                }
+            }
+            let c = grid.c(ci[0], ci[1], ci[2]);
+            m += cell_mass(mats, c, grid.volume(ci[0], ci[1], ci[2]));
+        }
+        0.125 * m
+    };
+    for k in blk[2].clone() {
+        for j in blk[1].clone() {
+            for i in blk[0].clone() {
+                let c = grid.c(i, j, k);
+                let work = cell_work[c];
+                if work <= 0.0 {
+                    continue;
+                }
+                let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
+                let x = [grid.nodes[0][i] + 0.5 * w[0], grid.nodes[1][j] + 0.5 * w[1], grid.nodes[2][k] + 0.5 * w[2]];
+                let nrm = p.normal(x, 1e-3 * w[0].max(w[1]).max(w[2]));
+                let vb = p.point_velocity(x);
+                let (mut big_m, mut u) = (0.0, [0.0; 3]);
+                for q in 0..8 {
+                    let (a, b, e) = (i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2));
+                    let m = node_mass(a, b, e);
+                    let n = grid.n(a, b, e);
+                    big_m += m;
+                    for d in 0..3 {
+                        u[d] += m * vel[d][n];
+                    }
+                }
+                if big_m <= 0.0 {
+                    continue;
+                }
+                let wn = dot([vb[0] - u[0] / big_m, vb[1] - u[1] / big_m, vb[2] - u[2] / big_m], nrm);
+                if wn <= 0.0 {
+                    continue;
+                }
+                let disc = wn * wn - 2.0 * work / big_m;
+                let jn = if disc > 0.0 { 2.0 * work / (wn + disc.sqrt()) } else { big_m * wn };
+                let imp = [jn * nrm[0], jn * nrm[1], jn * nrm[2]];
+                exchange(&mut ex, p, x, 1.0, imp, mirror, [false; 3]);
+                for d in 0..3 {
+                    rate[d][c] = imp[d] / big_m;
+                }
+            }
+        }
+    }
+    fill(rate);
+    // the mirror planes: the ghost cells hold the images (normal component reversed)
+    for d in 0..3 {
+        if !(mirror[d] && grid.offset[d] == 0) {
+            continue;
+        }
+        for k in wide(2) {
+            for j in wide(1) {
+                for i in wide(0) {
+                    let at = [i, j, k];
+                    if at[d] != GHOST - 1 {
+                        continue;
+                    }
+                    let mut src = at;
+                    src[d] = GHOST;
+                    let (c, s) = (grid.c(i, j, k), grid.c(src[0], src[1], src[2]));
+                    for e in 0..3 {
+                        rate[e][c] = if e == d { -rate[e][s] } else { rate[e][s] };
+                    }
+                }
+            }
+        }
+    }
+    let mut gain = ExactSum::new();
+    let owned = [grid.owned_nodes(0), grid.owned_nodes(1), grid.owned_nodes(2)];
+    for k in blk[2].start..=blk[2].end {
+        for j in blk[1].start..=blk[1].end {
+            for i in blk[0].start..=blk[0].end {
+                let mut du = [0.0; 3];
+                for q in 0..8 {
+                    let c = grid.c(i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2));
+                    for d in 0..3 {
+                        du[d] += rate[d][c];
+                    }
+                }
+                if du == [0.0; 3] {
+                    continue;
+                }
+                let n = grid.n(i, j, k);
+                let u = [vel[0][n], vel[1][n], vel[2][n]];
+                for d in 0..3 {
+                    vel[d][n] = u[d] + du[d];
+                }
+                if owned[0].contains(&i) && owned[1].contains(&j) && owned[2].contains(&k) {
+                    let mut share = 1.0;
+                    for d in 0..3 {
+                        if on_plane(d, [i, j, k][d]) {
+                            share *= 0.5;
+                        }
+                    }
+                    let m = node_mass(i, j, k);
+                    let u1 = add(u, du, 1.0);
+                    gain.add(share * 0.5 * m * (dot(u1, u1) - dot(u, u)));
+                }
+            }
+        }
+    }
+    (ex, gain)
 }

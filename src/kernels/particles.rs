@@ -182,12 +182,22 @@ pub struct Rebar {
     pub max_displacement: f64,
     /// Largest particle plastic strain.
     pub max_plastic_strain: f64,
+    /// Mass of the particles the boxes updated in the last step (summed exactly over every
+    /// box; the census checks each particle was updated once), kg.
+    pub census_mass: f64,
+    /// Number of those particles.
+    pub census_count: usize,
 }
 
 impl Rebar {
     /// The coupled state for `particles` of the `fixed` materials.
     pub fn new(grid: &Grid, global: &Grid, particles: Particles, fixed: Vec<bool>, void: usize) -> Rebar {
         let n = grid.node_len();
+        let mut mass = crate::exact::ExactSum::new();
+        for &m in &particles.mass {
+            mass.add(m);
+        }
+        let (census_mass, census_count) = (mass.value(), particles.len());
         let density_before: Vec<Vec<f64>> =
             fixed.iter().map(|&f| if f { vec![0.0; grid.cell_len()] } else { Vec::new() }).collect();
         Rebar {
@@ -207,6 +217,8 @@ impl Rebar {
             exclusion_work: 0.0,
             max_displacement: 0.0,
             max_plastic_strain: 0.0,
+            census_mass,
+            census_count,
         }
     }
 }
