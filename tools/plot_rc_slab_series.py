@@ -39,6 +39,9 @@ def series(root, names):
 
 
 def draw(xs, ys, done, seed_x, xlabel, title, out, label):
+    if len(xs) < 2:
+        print(out, "not drawn: fewer than two runs of the series")
+        return
     fig, ax = plt.subplots(figsize=(5.5, 4))
     ax.plot(xs, ys, "-", color="C0")
     for x, y, d in zip(xs, ys, done):
