@@ -334,7 +334,6 @@ packed!(Coupled {
     embedded,
     embedded_max,
     exclusion_work,
-    pay,
     cell_work,
     pay_rate,
     exclusion_paid,

@@ -813,7 +813,8 @@ impl Solver {
         let g = &self.grid;
         let now = couple::occupancy_block(g, &pc.block);
         couple::occupancy(g, &pc.body, pc.samples, &before, &now, &mut pc.fraction);
-        let cell_work = if pc.pay { Some(&mut pc.cell_work[..]) } else { None };
+        let pay = self.controls.exclusion_paid;
+        let cell_work = if pay { Some(&mut pc.cell_work[..]) } else { None };
         let mut sums =
             couple::exclude(g, &pc.block, &pc.fraction, pc.void, &self.models, &mut self.fields.mats, cell_work);
         self.edges.comm.sum_exact(&mut sums);
@@ -822,7 +823,7 @@ impl Solver {
         pc.exclusion_work += work;
         pc.embedded = left;
         pc.embedded_max = pc.embedded_max.max(left);
-        if pc.pay {
+        if pay {
             // the node masses read the neighbours' cells as `exclude` left them
             self.exchange_masses();
             let pc = self.projectile.as_mut().unwrap();

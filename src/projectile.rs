@@ -438,11 +438,10 @@ pub struct Coupled {
     pub embedded_max: f64,
     /// Compression work `exclude` added to the target (domain share), J: the coupling's energy gap.
     pub exclusion_work: f64,
-    /// The body pays the exclusion's compression work (`couple::pay_exclusion`).
-    pub pay: bool,
-    /// Compression work of the last `exclude` per cell, J (allocated when `pay`).
+    /// Compression work of the last `exclude` per cell, J (allocated when the control
+    /// `exclusion_paid` is on: `couple::pay_exclusion`).
     pub cell_work: Vec<f64>,
-    /// Velocity change per cell of the payment (work arrays, allocated when `pay`), m/s.
+    /// Velocity change per cell of the payment (work arrays, allocated with `cell_work`), m/s.
     pub pay_rate: [Vec<f64>; 3],
     /// Work the body paid for (domain share), J.
     pub exclusion_paid: f64,
@@ -500,7 +499,6 @@ impl Coupled {
             embedded: 0.0,
             embedded_max: 0.0,
             exclusion_work: 0.0,
-            pay: false,
             cell_work: Vec::new(),
             pay_rate: Default::default(),
             exclusion_paid: 0.0,

@@ -862,7 +862,6 @@ impl Simulation {
             )?;
             let mut pc = pc;
             if solver.controls.exclusion_paid {
-                pc.pay = true;
                 pc.cell_work = vec![0.0; solver.grid.cell_len()];
                 pc.pay_rate = std::array::from_fn(|_| vec![0.0; solver.grid.cell_len()]);
             }

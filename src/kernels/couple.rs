@@ -646,14 +646,11 @@ pub fn pay_exclusion(
         if !(mirror[d] && grid.offset[d] == 0) {
             continue;
         }
-        for k in wide(2) {
-            for j in wide(1) {
-                for i in wide(0) {
-                    let at = [i, j, k];
-                    if at[d] != GHOST - 1 {
-                        continue;
-                    }
-                    let mut src = at;
+        let plane = |e: usize| if e == d { GHOST - 1..GHOST } else { wide(e) };
+        for k in plane(2) {
+            for j in plane(1) {
+                for i in plane(0) {
+                    let mut src = [i, j, k];
                     src[d] = GHOST;
                     let (c, s) = (grid.c(i, j, k), grid.c(src[0], src[1], src[2]));
                     for e in 0..3 {
