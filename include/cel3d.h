@@ -480,10 +480,12 @@ int32_t cel_set_log_callback(cel_log_fn callback, void *user, int32_t level);
 // `mpi` feature this returns `CEL_ERR_NOT_BUILT`.
 int32_t cel_sim_create_mpi(const cel_config *config, int32_t fortran_comm, cel_sim **out_sim);
 
-// Restarts a checkpoint written by a handle on the ranks of a communicator (each rank reads
-// its own file, `path` + `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of
-// `fortran_comm`, which must have as many ranks as the run that wrote it. Collective. Results
-// continue bit for bit. Without the `mpi` feature: `CEL_ERR_NOT_BUILT`.
+// Restarts a checkpoint written by a handle on the ranks of a communicator (files `path` +
+// `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of `fortran_comm`.
+// Collective. On the writers' rank count each rank reads its own file; on another, each reads
+// every file in turn and keeps its box of the automatic decomposition. Results continue bit
+// for bit either way. Per-rank files of two rank counts beside `path`: `CEL_ERR_IO`. Without
+// the `mpi` feature: `CEL_ERR_NOT_BUILT`.
 int32_t cel_sim_restart_mpi(const char *path,
                             const cel_config *config,
                             int32_t fortran_comm,
@@ -606,7 +608,8 @@ int32_t cel_sim_create(const cel_config *config, cel_sim **out_sim);
 int32_t cel_sim_checkpoint(cel_sim *sim, const char *path);
 
 // Creates a running handle from a checkpoint written by `cel_sim_checkpoint` (or the runner's
-// `--checkpoint-every`) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
+// `--checkpoint-every`; a multi-rank one, `path` + `.rank<r>of<n>`, is gathered onto this one
+// rank) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
 // memory budget as for `cel_sim_create` (results do not depend on the thread count). A
 // truncated, damaged or foreign file is rejected (`CEL_ERR_IO`, nothing loaded, `*out_sim`
 // NULL). Free with `cel_sim_destroy`.

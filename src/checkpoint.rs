@@ -573,38 +573,132 @@ fn payload<'a>(bytes: &'a [u8], path: &Path) -> Result<&'a [u8]> {
     Ok(body)
 }
 
-/// Rebuilds a running simulation from checkpoint bytes; `threads` as for a new handle (results
-/// do not depend on it).
-pub fn decode(
-    bytes: &[u8],
-    path: &Path,
-    threads: usize,
-    memory_limit: usize,
-    comm: std::sync::Arc<crate::comm::Comm>,
-) -> Result<Simulation> {
+/// The description a checkpoint's solver is rebuilt from.
+struct Description {
+    axes: Vec<Axis>,
+    bc: [[BoundaryKind; 2]; 3],
+    materials: Vec<Material>,
+    controls: Controls,
+    fill_samples: usize,
+    history_every: u64,
+    projectile: Option<ProjectileSpec>,
+    rebar: Option<crate::sim::RebarSpec>,
+}
+
+/// One rank's file, parsed: the description, the rank layout that wrote it and its state.
+struct Snapshot {
+    description: Description,
+    /// (rank count, rank) of the writer.
+    ranks: usize,
+    rank: usize,
+    /// Boxes per axis of the writer's decomposition.
+    dims: [usize; 3],
+    time: f64,
+    cycle: u64,
+    dt_last: f64,
+    dt_first: f64,
+    initial: Totals,
+    timers: [f64; crate::driver::KERNELS.len()],
+    sie_floor: Vec<f64>,
+    energy_unbalanced: crate::exact::ExactSum,
+    mats: Vec<MaterialState>,
+    velocity0: [Vec<f64>; 3],
+    velocity1: [Vec<f64>; 3],
+    projectile: Option<Coupled>,
+    rebar: Option<RebarState>,
+    history: Vec<HistoryRow>,
+    outputs: Vec<OutputRecord>,
+    wall_seconds: f64,
+}
+
+/// Parses checkpoint bytes (framing checked) into a snapshot.
+fn parse(bytes: &[u8], path: &Path) -> Result<Snapshot> {
     let body = payload(bytes, path)?;
     let r = &mut Reader { buf: body, pos: 0 };
     let _written_by = String::unpack(r)?;
+    let description = Description {
+        axes: Pack::unpack(r)?,
+        bc: Pack::unpack(r)?,
+        materials: Pack::unpack(r)?,
+        controls: Pack::unpack(r)?,
+        fill_samples: Pack::unpack(r)?,
+        history_every: Pack::unpack(r)?,
+        projectile: Pack::unpack(r)?,
+        rebar: Pack::unpack(r)?,
+    };
+    let ((ranks, rank), dims): ((usize, usize), [usize; 3]) = Pack::unpack(r)?;
+    if ranks == 0 || rank >= ranks || dims.iter().product::<usize>() != ranks {
+        return Err(corrupt(format!("rank {rank} of {ranks} on {dims:?} boxes")));
+    }
+    let (time, cycle): (f64, u64) = Pack::unpack(r)?;
+    let (dt_last, dt_first): (f64, f64) = Pack::unpack(r)?;
+    let initial: Totals = Pack::unpack(r)?;
+    let timers = Pack::unpack(r)?;
+    let sie_floor: Vec<f64> = Pack::unpack(r)?;
+    let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
+    if limbs.len() != crate::exact::BINS + 1 {
+        return Err(corrupt(format!("{} limbs in the energy accumulator", limbs.len())));
+    }
+    let nmat = usize::unpack(r)?;
+    let nmat_declared = description.materials.len();
+    if nmat != nmat_declared || sie_floor.len() != nmat {
+        return Err(corrupt(format!("{nmat} material states for {nmat_declared} materials")));
+    }
+    let mats = (0..nmat).map(|_| MaterialState::unpack(r)).collect::<Result<Vec<_>>>()?;
+    let snapshot = Snapshot {
+        description,
+        ranks,
+        rank,
+        dims,
+        time,
+        cycle,
+        dt_last,
+        dt_first,
+        initial,
+        timers,
+        sie_floor,
+        energy_unbalanced: crate::exact::ExactSum::from_limbs(&limbs, nonfinite),
+        mats,
+        velocity0: Pack::unpack(r)?,
+        velocity1: Pack::unpack(r)?,
+        projectile: Pack::unpack(r)?,
+        rebar: Pack::unpack(r)?,
+        history: Pack::unpack(r)?,
+        outputs: Pack::unpack(r)?,
+        wall_seconds: f64::unpack(r)?,
+    };
+    if r.pos != body.len() {
+        return Err(corrupt(format!("{} bytes left over after the state", body.len() - r.pos)));
+    }
+    Ok(snapshot)
+}
+
+/// A described (not yet running) simulation from a checkpoint's description, on `comm`.
+fn describe(
+    d: &Description,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<(Simulation, Option<(Vec<bool>, usize)>)> {
     let mut sim = Simulation::new();
     sim.threads = threads;
     sim.memory_limit = memory_limit;
     sim.comm = comm;
-    let axes: Vec<Axis> = Pack::unpack(r)?;
-    if axes.len() != 3 {
-        return Err(corrupt(format!("{} axes", axes.len())));
+    if d.axes.len() != 3 {
+        return Err(corrupt(format!("{} axes", d.axes.len())));
     }
-    for (d, a) in axes.into_iter().enumerate() {
+    for (k, a) in d.axes.iter().enumerate() {
         if a.nodes.len() < 2 || a.nodes.windows(2).any(|w| !(w[1] > w[0])) {
-            return Err(corrupt(format!("axis {d} nodes are not strictly increasing")));
+            return Err(corrupt(format!("axis {k} nodes are not strictly increasing")));
         }
-        sim.axes[d] = Some(a);
+        sim.axes[k] = Some(a.clone());
     }
-    sim.bc = Pack::unpack(r)?;
-    sim.materials = Pack::unpack(r)?;
-    sim.controls = Pack::unpack(r)?;
-    (sim.fill_samples, sim.history_every) = Pack::unpack(r)?;
-    sim.projectile = Pack::unpack(r)?;
-    sim.rebar = Pack::unpack(r)?;
+    sim.bc = d.bc;
+    sim.materials = d.materials.clone();
+    sim.controls = d.controls.clone();
+    (sim.fill_samples, sim.history_every) = (d.fill_samples, d.history_every);
+    sim.projectile = d.projectile.clone();
+    sim.rebar = d.rebar.clone();
     let carried = match &sim.rebar {
         Some(spec) => {
             if spec.bars.iter().any(|b| b.material >= sim.materials.len()) {
@@ -614,35 +708,77 @@ pub fn decode(
         }
         None => None,
     };
-    let ((ranks, rank), dims): ((usize, usize), [usize; 3]) = Pack::unpack(r)?;
-    if ranks != sim.comm.size() || rank != sim.comm.rank() {
+    Ok((sim, carried))
+}
+
+/// The clock, controller and bookkeeping of a snapshot into `solver`.
+fn load_clock(solver: &mut crate::driver::Solver, s: &Snapshot) {
+    solver.time = s.time;
+    solver.cycle = s.cycle;
+    solver.dt_last = s.dt_last;
+    solver.dt_first = s.dt_first;
+    solver.initial = s.initial.clone();
+    solver.timers = s.timers;
+    solver.sie_floor = s.sie_floor.clone();
+}
+
+/// Checks a rebar state's arrays against its particle count and the carried materials.
+fn check_rebar(st: &RebarState, fixed: &[bool]) -> Result<()> {
+    let n = st.particles.len();
+    let p = &st.particles;
+    let lengths = [p.id.len(), p.bar.len(), p.material.len(), p.density.len(), p.sie.len(), p.plastic_strain.len()];
+    let axes = p.position.iter().chain(&p.origin).chain(&p.size).chain(&p.velocity).chain(&st.before);
+    if lengths.iter().any(|&l| l != n)
+        || axes.chain(&p.stress).any(|a| a.len() != n)
+        || p.material.iter().any(|&m| m >= fixed.len() || !fixed[m])
+        || n > st.total
+    {
+        return Err(corrupt(format!("rebar particles: inconsistent arrays for {n} particles")));
+    }
+    Ok(())
+}
+
+/// Attaches a rebar state's particles to `solver` with its accumulated results.
+fn load_rebar(solver: &mut crate::driver::Solver, st: RebarState, fixed: Vec<bool>, void: usize) {
+    solver.attach_rebar(st.particles, fixed, void);
+    let rb = solver.rebar.as_mut().unwrap();
+    rb.before = st.before;
+    rb.total = st.total;
+    rb.exclusion_work = st.exclusion_work;
+    rb.max_displacement = st.max_displacement;
+    rb.max_plastic_strain = st.max_plastic_strain;
+}
+
+/// Rebuilds a running simulation from checkpoint bytes written by the rank of `comm` that reads
+/// them, on as many ranks; `threads` as for a new handle (results do not depend on it).
+pub fn decode(
+    bytes: &[u8],
+    path: &Path,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<Simulation> {
+    let mut clock = parse(bytes, path)?;
+    let (ranks, rank) = (clock.ranks, clock.rank);
+    if ranks != comm.size() || rank != comm.rank() {
         return Err(CelError::new(
             Status::ErrMpi,
             format!(
-                "{}: written by rank {rank} of {ranks}, read by rank {} of {} (restart on the rank count that wrote it)",
+                "{}: written by rank {rank} of {ranks}, read by rank {} of {} (`read_on` redistributes a \
+                 checkpoint written on another rank count)",
                 path.display(),
-                sim.comm.rank(),
-                sim.comm.size()
+                comm.rank(),
+                comm.size()
             ),
         ));
     }
-    sim.decomposition = Some(dims);
-    let (time, cycle): (f64, u64) = Pack::unpack(r)?;
-    let (dt_last, dt_first): (f64, f64) = Pack::unpack(r)?;
-    let initial: Totals = Pack::unpack(r)?;
-    let timers: [f64; crate::driver::KERNELS.len()] = Pack::unpack(r)?;
-    let sie_floor: Vec<f64> = Pack::unpack(r)?;
-    let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
-    if limbs.len() != crate::exact::BINS + 1 {
-        return Err(corrupt(format!("{} limbs in the energy accumulator", limbs.len())));
-    }
-    let nmat = usize::unpack(r)?;
-    if nmat != sim.materials.len() || sie_floor.len() != nmat {
-        return Err(corrupt(format!("{nmat} material states for {} materials", sim.materials.len())));
-    }
+    let (mut sim, carried) = describe(&clock.description, threads, memory_limit, comm)?;
+    sim.decomposition = Some(clock.dims);
+    let mats = std::mem::take(&mut clock.mats);
+    let (velocity0, velocity1) = (std::mem::take(&mut clock.velocity0), std::mem::take(&mut clock.velocity1));
+    let (projectile, rebar) = (clock.projectile.take(), clock.rebar.take());
     sim.restore(|solver| {
-        for (m, mf) in solver.fields.mats.iter_mut().enumerate() {
-            let st = MaterialState::unpack(r)?;
+        for (m, (mf, st)) in solver.fields.mats.iter_mut().zip(mats).enumerate() {
             let name = &format!("material {m}");
             fit(&mut mf.vf, st.vf, name, "volume_fraction")?;
             fit(&mut mf.density, st.density, name, "density")?;
@@ -658,13 +794,10 @@ pub fn decode(
                 fit(a, b, name, "strength state")?;
             }
         }
-        let v0: [Vec<f64>; 3] = Pack::unpack(r)?;
-        let v1: [Vec<f64>; 3] = Pack::unpack(r)?;
-        for (d, (a, b)) in v0.into_iter().zip(v1).enumerate() {
+        for (d, (a, b)) in velocity0.into_iter().zip(velocity1).enumerate() {
             fit(&mut solver.fields.velocity0[d], a, "nodes", "velocity")?;
             fit(&mut solver.fields.velocity1[d], b, "nodes", "velocity")?;
         }
-        let projectile: Option<Coupled> = Pack::unpack(r)?;
         if projectile.is_some() != solver.projectile.is_some() {
             return Err(corrupt("projectile state does not match the declaration".into()));
         }
@@ -674,48 +807,241 @@ pub fn decode(
             }
         }
         solver.projectile = projectile;
-        let rebar: Option<RebarState> = Pack::unpack(r)?;
         match (rebar, carried) {
             (Some(st), Some((fixed, void))) => {
-                let n = st.particles.len();
-                let p = &st.particles;
-                let lengths =
-                    [p.id.len(), p.bar.len(), p.material.len(), p.density.len(), p.sie.len(), p.plastic_strain.len()];
-                let axes = p.position.iter().chain(&p.origin).chain(&p.size).chain(&p.velocity).chain(&st.before);
-                if lengths.iter().any(|&l| l != n)
-                    || axes.chain(&p.stress).any(|a| a.len() != n)
-                    || p.material.iter().any(|&m| m >= fixed.len() || !fixed[m])
-                    || n > st.total
-                {
-                    return Err(corrupt(format!("rebar particles: inconsistent arrays for {n} particles")));
-                }
-                solver.attach_rebar(st.particles, fixed, void);
-                let rb = solver.rebar.as_mut().unwrap();
-                rb.before = st.before;
-                rb.total = st.total;
-                rb.exclusion_work = st.exclusion_work;
-                rb.max_displacement = st.max_displacement;
-                rb.max_plastic_strain = st.max_plastic_strain;
+                check_rebar(&st, &fixed)?;
+                load_rebar(solver, st, fixed, void);
             }
             (None, None) => {}
             _ => return Err(corrupt("rebar state does not match the declaration".into())),
         }
-        solver.time = time;
-        solver.cycle = cycle;
-        solver.dt_last = dt_last;
-        solver.dt_first = dt_first;
-        solver.initial = initial;
-        solver.timers = timers;
-        solver.sie_floor = sie_floor.clone();
-        solver.energy_unbalanced = crate::exact::ExactSum::from_limbs(&limbs, nonfinite);
+        load_clock(solver, &clock);
+        solver.energy_unbalanced = clock.energy_unbalanced.clone();
         Ok(())
     })?;
-    sim.history = Pack::unpack(r)?;
-    sim.outputs = Pack::unpack(r)?;
-    sim.wall_seconds = f64::unpack(r)?;
-    if r.pos != body.len() {
-        return Err(corrupt(format!("{} bytes left over after the state", body.len() - r.pos)));
+    (sim.history, sim.outputs, sim.wall_seconds) = (clock.history, clock.outputs, clock.wall_seconds);
+    Ok(sim)
+}
+
+/// The padded index ranges, per axis, of a box's array that the box owns in the whole domain:
+/// its interior plus, at a face of the domain, the ghost layers beyond it (`extra` 1 for node
+/// arrays: the high face's nodes belong to the box across it, or at the domain's face to this
+/// one). Returned as global padded indices (box offset + padded index).
+fn owned_global(
+    offset: [usize; 3],
+    cells: [usize; 3],
+    global: [usize; 3],
+    extra: usize,
+) -> [std::ops::Range<usize>; 3] {
+    use crate::mesh::GHOST;
+    std::array::from_fn(|d| {
+        let lo = if offset[d] == 0 { 0 } else { offset[d] + GHOST };
+        let top = offset[d] + cells[d] == global[d];
+        let hi = if top { global[d] + 2 * GHOST + extra } else { offset[d] + GHOST + cells[d] };
+        lo..hi
+    })
+}
+
+/// Copies the part of array `src` (padded box at global `src_offset` with `src_dims` padded
+/// points per axis) that the source box owns (`owned`, global padded indices) into `dst` (padded
+/// box at `dst_offset`, `dst_dims`), where the two overlap.
+fn copy_owned(
+    src: &[f64],
+    src_offset: [usize; 3],
+    src_dims: [usize; 3],
+    owned: &[std::ops::Range<usize>; 3],
+    dst: &mut [f64],
+    dst_offset: [usize; 3],
+    dst_dims: [usize; 3],
+) {
+    let range: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| {
+        let lo = owned[d].start.max(dst_offset[d]);
+        let hi = owned[d].end.min(dst_offset[d] + dst_dims[d]);
+        lo..hi.max(lo)
+    });
+    if range.iter().any(|r| r.is_empty()) {
+        return;
     }
+    let (nx, sx) = (range[0].len(), range[0].start);
+    for k in range[2].clone() {
+        for j in range[1].clone() {
+            let at = |o: [usize; 3], n: [usize; 3]| (sx - o[0]) + n[0] * ((j - o[1]) + n[1] * (k - o[2]));
+            let (a, b) = (at(src_offset, src_dims), at(dst_offset, dst_dims));
+            dst[b..b + nx].copy_from_slice(&src[a..a + nx]);
+        }
+    }
+}
+
+/// Rebuilds a running simulation on the ranks of `comm` from a checkpoint that `writers` ranks
+/// wrote (files `path.rank<r>of<writers>`, or `path` itself for one), on the decomposition
+/// `requested` (None: automatic). Every rank reads every file in turn (one file in memory at a
+/// time) and keeps the cells, nodes and particles of its new box; the projectile's occupancy is
+/// recomputed from its geometry. Collective.
+fn read_redistributed(
+    path: &Path,
+    writers: usize,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+    requested: Option<[usize; 3]>,
+) -> Result<Simulation> {
+    let file = |r: usize| if writers == 1 { path.to_path_buf() } else { rank_file(path, r, writers) };
+    let load = |r: usize| -> Result<Snapshot> {
+        let f = file(r);
+        let snap = parse(&read_bytes(&f)?, &f)?;
+        if snap.ranks != writers || snap.rank != r {
+            return Err(corrupt(format!("{}: holds rank {} of {}", f.display(), snap.rank, snap.ranks)));
+        }
+        Ok(snap)
+    };
+    let first = load(0)?;
+    let (mut sim, carried) = describe(&first.description, threads, memory_limit, comm)?;
+    sim.decomposition = requested;
+    let old_dims = first.dims;
+    let mut first = Some(first);
+    let mut history = (Vec::new(), Vec::new(), 0.0);
+    sim.restore(|solver| {
+        let global = solver.global_grid.cells;
+        let old = crate::comm::Decomposition::new(writers, global, Some(old_dims))?;
+        let g = &solver.grid;
+        let (cell_dims, node_dims) = (g.cdim(), g.ndim());
+        let new_offset = g.offset;
+        let mut energy = crate::exact::ExactSum::new();
+        let mut particles: Vec<f64> = Vec::new();
+        let mut rebar_total: Option<RebarState> = None;
+        let mut projectile = None;
+        for r in 0..writers {
+            let snap = match first.take() {
+                Some(s) => s,
+                None => load(r)?,
+            };
+            if snap.dims != old_dims {
+                return Err(corrupt(format!("rank {r}'s file has boxes {:?}, rank 0's {old_dims:?}", snap.dims)));
+            }
+            let (off, n) = old.box_of(r);
+            let src_cells =
+                [n[0] + 2 * crate::mesh::GHOST, n[1] + 2 * crate::mesh::GHOST, n[2] + 2 * crate::mesh::GHOST];
+            let src_nodes = [src_cells[0] + 1, src_cells[1] + 1, src_cells[2] + 1];
+            let cell_owned = owned_global(off, n, global, 0);
+            let node_owned = owned_global(off, n, global, 1);
+            let cells_len = src_cells.iter().product::<usize>();
+            let nodes_len = src_nodes.iter().product::<usize>();
+            let solver_mats = &mut solver.fields.mats;
+            for (m, (mf, st)) in solver_mats.iter_mut().zip(&snap.mats).enumerate() {
+                let arrays = [(&mut mf.vf, &st.vf), (&mut mf.density, &st.density), (&mut mf.sie, &st.sie)];
+                if st.extra.len() != mf.extra.len() {
+                    return Err(corrupt(format!(
+                        "material {m}: {} strength arrays in rank {r}'s file",
+                        st.extra.len()
+                    )));
+                }
+                let extra = mf.extra.iter_mut().zip(&st.extra);
+                for (dst, src) in arrays.into_iter().chain(extra) {
+                    if src.is_empty() && dst.is_empty() {
+                        continue; // not stored for this material
+                    }
+                    if src.len() != cells_len {
+                        return Err(corrupt(format!(
+                            "material {m}: {} cells in rank {r}'s file, its box has {cells_len}",
+                            src.len()
+                        )));
+                    }
+                    copy_owned(src, off, src_cells, &cell_owned, dst, new_offset, cell_dims);
+                }
+            }
+            let v = &mut solver.fields;
+            for d in 0..3 {
+                for (dst, src) in [(&mut v.velocity0[d], &snap.velocity0[d]), (&mut v.velocity1[d], &snap.velocity1[d])]
+                {
+                    if src.len() != nodes_len {
+                        return Err(corrupt(format!(
+                            "{} nodes in rank {r}'s file, its box has {nodes_len}",
+                            src.len()
+                        )));
+                    }
+                    copy_owned(src, off, src_nodes, &node_owned, dst, new_offset, node_dims);
+                }
+            }
+            energy.merge(&snap.energy_unbalanced);
+            if let Some(st) = &snap.rebar {
+                let fixed = &carried.as_ref().ok_or_else(|| corrupt("rebar state without bars".into()))?.0;
+                check_rebar(st, fixed)?;
+                // the particles rank r updated (owned by their start-of-step centre), each once
+                let gg = &solver.global_grid;
+                let faces: [[f64; 2]; 3] = std::array::from_fn(|d| {
+                    let at = |c: usize| gg.nodes[d][crate::mesh::GHOST + c];
+                    [at(off[d]), at(off[d] + n[d])]
+                });
+                let lim = crate::kernels::particles::limits(gg);
+                let mut keep = Vec::new();
+                let p = &st.particles;
+                for k in 0..p.len() {
+                    let x = [st.before[0][k], st.before[1][k], st.before[2][k]];
+                    if crate::kernels::particles::owns(x, &faces, &lim) {
+                        keep.push(k);
+                    }
+                }
+                for k in keep {
+                    crate::kernels::particles::pack_particle(p, &st.before, k, &mut particles);
+                }
+            }
+            if r == 0 {
+                load_clock(solver, &snap);
+                projectile = snap.projectile.clone();
+                rebar_total = snap.rebar.as_ref().map(|st| RebarState {
+                    particles: Default::default(),
+                    before: Default::default(),
+                    total: st.total,
+                    exclusion_work: st.exclusion_work,
+                    max_displacement: st.max_displacement,
+                    max_plastic_strain: st.max_plastic_strain,
+                });
+                history = (snap.history.clone(), snap.outputs.clone(), snap.wall_seconds);
+            } else if snap.cycle != solver.cycle || snap.time != solver.time {
+                return Err(corrupt(format!(
+                    "rank {r}'s file is of cycle {}, rank 0's of {}",
+                    snap.cycle, solver.cycle
+                )));
+            }
+        }
+        // the exact accumulator's sum over the ranks: on this rank 0, nothing on the others
+        solver.energy_unbalanced = if solver.edges.comm.is_root() { energy } else { crate::exact::ExactSum::new() };
+        if projectile.is_some() != solver.projectile.is_some() {
+            return Err(corrupt("projectile state does not match the declaration".into()));
+        }
+        if let Some(mut pc) = projectile {
+            // the occupancy of the new box, from the body's geometry as each step computes it
+            let g = &solver.grid;
+            pc.block = crate::kernels::couple::block(g, &pc.body);
+            pc.fraction = vec![0.0; g.cell_len()];
+            let wide = crate::kernels::couple::occupancy_block(g, &pc.block);
+            crate::kernels::couple::occupancy(g, &pc.body, pc.samples, &wide, &wide, &mut pc.fraction);
+            if !pc.cell_work.is_empty() {
+                pc.cell_work = vec![0.0; g.cell_len()];
+                pc.pay_rate = std::array::from_fn(|_| vec![0.0; g.cell_len()]);
+            }
+            solver.projectile = Some(pc);
+        }
+        match (rebar_total, carried) {
+            (Some(mut st), Some((fixed, void))) => {
+                // every particle on every box, then the migration keeps what each box needs
+                (st.particles, st.before) = crate::kernels::particles::unpack_sorted(&particles);
+                if st.particles.len() != st.total {
+                    return Err(corrupt(format!(
+                        "the files hold {} particles, the run seeded {}",
+                        st.particles.len(),
+                        st.total
+                    )));
+                }
+                load_rebar(solver, st, fixed, void);
+                solver.migrate_particles();
+            }
+            (None, None) => {}
+            _ => return Err(corrupt("rebar state does not match the declaration".into())),
+        }
+        Ok(())
+    })?;
+    (sim.history, sim.outputs, sim.wall_seconds) = history;
     Ok(sim)
 }
 
@@ -734,8 +1060,13 @@ pub fn rank_path(path: &Path, comm: &crate::comm::Comm) -> std::path::PathBuf {
     if comm.size() == 1 {
         return path.to_path_buf();
     }
+    rank_file(path, comm.rank(), comm.size())
+}
+
+/// `path` with `.rank<rank>of<ranks>` appended.
+fn rank_file(path: &Path, rank: usize, ranks: usize) -> std::path::PathBuf {
     let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
-    name.push(format!(".rank{}of{}", comm.rank(), comm.size()));
+    name.push(format!(".rank{rank}of{ranks}"));
     path.with_file_name(name)
 }
 
@@ -744,24 +1075,99 @@ pub fn read(path: &Path, threads: usize, memory_limit: usize) -> Result<Simulati
     read_on(path, threads, memory_limit, std::sync::Arc::new(crate::comm::Comm::serial()))
 }
 
-/// Reads and rebuilds this rank's file of checkpoint `path` (see [`rank_path`]) written by a run
-/// on as many ranks as `comm` has; collective.
+/// Reads and rebuilds checkpoint `path` on the ranks of `comm` (collective): on the rank count
+/// that wrote it, each rank reads its own file (see [`rank_path`]) and keeps its box; on another
+/// rank count, see [`read_on_boxes`].
 pub fn read_on(
     path: &Path,
     threads: usize,
     memory_limit: usize,
     comm: std::sync::Arc<crate::comm::Comm>,
 ) -> Result<Simulation> {
-    let c = comm.clone();
-    c.agree(read_rank(&rank_path(path, &c), threads, memory_limit, comm))
+    read_on_boxes(path, threads, memory_limit, comm, None)
 }
 
-fn read_rank(
+/// As [`read_on`], on the decomposition `requested` (None: the writer's on its rank count, else
+/// automatic). A checkpoint written on another rank count or decomposition is redistributed:
+/// every rank reads every file of it in turn and keeps its new box's cells, nodes and
+/// particles, so the run continues bit for bit as the uninterrupted run on the new layout
+/// would (results do not depend on the layout). Costs each rank one pass over all the files.
+pub fn read_on_boxes(
     path: &Path,
     threads: usize,
     memory_limit: usize,
     comm: std::sync::Arc<crate::comm::Comm>,
+    requested: Option<[usize; 3]>,
 ) -> Result<Simulation> {
+    let c = comm.clone();
+    let writers = c.agree(writers_of(path, c.size()))?;
+    if writers == c.size() {
+        let sim = c.agree(read_rank(&rank_path(path, &c), threads, memory_limit, comm.clone()))?;
+        if requested.is_none() || requested == sim.decomposition {
+            return Ok(sim);
+        }
+    }
+    let root = c.is_root();
+    let sim = c.agree(read_redistributed(path, writers, threads, memory_limit, comm, requested))?;
+    let s = sim.running("cel_sim_restart")?;
+    if root {
+        log::info!(
+            "restarted from {} written on {writers} rank(s), redistributed to {}: cycle {}, t = {:e} s",
+            path.display(),
+            c.size(),
+            s.cycle,
+            s.time
+        );
+    }
+    Ok(sim)
+}
+
+/// How many ranks wrote checkpoint `path`: `ranks` if this rank count's files exist, 1 if
+/// `path` itself does, else the n of the `path.rank0of<n>` file beside it (an error if there is
+/// none or more than one).
+fn writers_of(path: &Path, ranks: usize) -> Result<usize> {
+    let own = if ranks == 1 { path.to_path_buf() } else { rank_file(path, 0, ranks) };
+    if own.is_file() {
+        return Ok(ranks);
+    }
+    if path.is_file() {
+        return Ok(1);
+    }
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let prefix = format!("{name}.rank0of");
+    let mut counts: Vec<usize> = std::fs::read_dir(&dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| e.file_name().to_str()?.strip_prefix(&prefix)?.parse().ok())
+        .filter(|&n: &usize| n > 0)
+        .collect();
+    counts.sort_unstable();
+    match counts[..] {
+        [n] => Ok(n),
+        [] => Err(CelError::new(
+            Status::ErrIo,
+            format!(
+                "{}: no such checkpoint (neither the file nor its per-rank files {name}.rank<r>of<n>)",
+                path.display()
+            ),
+        )),
+        _ => Err(CelError::new(
+            Status::ErrIo,
+            format!(
+                "{}: per-rank files of several rank counts {counts:?} lie beside it; remove the stale ones",
+                path.display()
+            ),
+        )),
+    }
+}
+
+/// The bytes of a file, with a clear error when memory for them is short.
+fn read_bytes(path: &Path) -> Result<Vec<u8>> {
     use std::io::Read;
     let mut f = std::fs::File::open(path).map_err(|e| CelError::io(path, e))?;
     let len = f.metadata().map_err(|e| CelError::io(path, e))?.len() as usize;
@@ -770,6 +1176,16 @@ fn read_rank(
         CelError::new(Status::ErrMemory, format!("{}: cannot allocate {} MiB to read it", path.display(), len >> 20))
     })?;
     f.read_to_end(&mut bytes).map_err(|e| CelError::io(path, e))?;
+    Ok(bytes)
+}
+
+fn read_rank(
+    path: &Path,
+    threads: usize,
+    memory_limit: usize,
+    comm: std::sync::Arc<crate::comm::Comm>,
+) -> Result<Simulation> {
+    let bytes = read_bytes(path)?;
     let root = comm.is_root();
     let sim = decode(&bytes, path, threads, memory_limit, comm)?;
     let s = sim.running("cel_sim_restart")?;
@@ -820,4 +1236,57 @@ pub fn write_periodic(sim: &Simulation, dir: &Path, keep: usize) -> Result<std::
         std::fs::remove_file(old).map_err(|e| CelError::io(old, e))?;
     }
     Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The writer count comes from the files beside the path: this rank count's own, the
+    /// single-rank file, or the one `.rank0of<n>` family; several families are an error.
+    #[test]
+    fn writers_are_found_from_the_files() {
+        let dir = std::env::temp_dir().join(format!("cel3d_writers_{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("ck.cel3d");
+        let touch = |name: &str| std::fs::write(dir.join(name), b"").unwrap();
+        let err = writers_of(&path, 2).unwrap_err();
+        assert!(err.message.contains("no such checkpoint"), "{}", err.message);
+        touch("ck.cel3d.rank0of4");
+        touch("ck.cel3d.rank1of4");
+        assert_eq!(writers_of(&path, 1).unwrap(), 4);
+        assert_eq!(writers_of(&path, 3).unwrap(), 4);
+        assert_eq!(writers_of(&path, 4).unwrap(), 4);
+        touch("ck.cel3d.rank0of2");
+        assert_eq!(writers_of(&path, 2).unwrap(), 2, "this rank count's files come first");
+        let err = writers_of(&path, 3).unwrap_err();
+        assert!(err.message.contains("several rank counts [2, 4]"), "{}", err.message);
+        touch("ck.cel3d");
+        assert_eq!(writers_of(&path, 3).unwrap(), 1);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// A box's owned range: interior, plus the ghost layers at the domain's faces; node arrays
+    /// also own the high face's nodes there.
+    #[test]
+    fn owned_ranges_tile_the_padded_domain() {
+        use crate::mesh::GHOST;
+        let global = [13, 8, 6];
+        for extra in [0, 1] {
+            for split in [2usize, 3] {
+                let d = crate::comm::Decomposition::new(split, global, Some([split, 1, 1])).unwrap();
+                let mut covered = vec![0u32; global[0] + 2 * GHOST + extra];
+                for r in 0..split {
+                    let (off, n) = d.box_of(r);
+                    let owned = owned_global(off, n, global, extra);
+                    for i in owned[0].clone() {
+                        covered[i] += 1;
+                    }
+                    assert_eq!(owned[1], 0..global[1] + 2 * GHOST + extra);
+                }
+                assert!(covered.iter().all(|&c| c == 1), "extra {extra}, {split} boxes: {covered:?}");
+            }
+        }
+    }
 }

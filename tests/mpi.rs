@@ -339,8 +339,9 @@ fn drifting_bar_migrates_between_boxes_bitwise() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// A 2-rank run checkpointed (one file per rank) and restarted on 2 ranks continues bit for
-/// bit: the restarted run's fields, history and summary equal the uninterrupted run's.
+/// A 2-rank run checkpointed (one file per rank) and restarted on 2 ranks, and on 1 and 3,
+/// continues bit for bit: the restarted run's fields, history and summary equal the
+/// uninterrupted run's.
 #[test]
 fn two_rank_checkpoint_restarts_bit_for_bit() {
     let dir = scratch("checkpoint");
@@ -362,12 +363,19 @@ fn two_rank_checkpoint_restarts_bit_for_bit() {
     let ck = ck.to_str().unwrap();
     run(&s, &resumed, 2, 1, Some("1x1x2"), &["--cell", "0.032", "--restart", ck]);
     same(&whole, &resumed, "forrestal, 2 ranks, restarted at cycle 150");
+    // on another rank count the files are redistributed: 1 rank reads both, 3 ranks (1x1x3)
+    // cut across the writers' boxes; the projectile's occupancy is recomputed per box
+    for (ranks, split) in [(1, None), (3, Some("1x1x3"))] {
+        let out = dir.join(format!("resumed_on_{ranks}"));
+        run(&s, &out, ranks, 1, split, &["--cell", "0.032", "--restart", ck]);
+        same(&whole, &out, &format!("forrestal, 2 ranks restarted on {ranks}"));
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Rebar under MPI: the drifting bar on 4 ranks (2x2x1), checkpointed at cycle 100 (one file
-/// per rank, each with its box's particles) and restarted on 4 ranks, continues bit for bit
-/// while its particles migrate.
+/// per rank, each with its box's particles) and restarted on 4 ranks, on 3 (1x3x1) and on 4
+/// as 1x2x2, continues bit for bit while its particles migrate.
 #[test]
 fn four_rank_rebar_checkpoint_restarts_bit_for_bit() {
     let dir = scratch("rebar_checkpoint");
@@ -383,5 +391,12 @@ fn four_rank_rebar_checkpoint_restarts_bit_for_bit() {
     let resumed = dir.join("resumed");
     run(&s, &resumed, 4, 1, Some("2x2x1"), &["--restart", ck.to_str().unwrap()]);
     same(&whole, &resumed, "drifting bar, 4 ranks, restarted at cycle 100");
+    // on another layout: each particle taken once from the box that updated it, then migrated
+    // to the new boxes (3 ranks, 1x3x1 across the writers' 2x2x1; 4 ranks as 1x2x2)
+    for (ranks, split) in [(3, "1x3x1"), (4, "1x2x2")] {
+        let out = dir.join(format!("resumed_on_{split}"));
+        run(&s, &out, ranks, 1, Some(split), &["--restart", ck.to_str().unwrap()]);
+        same(&whole, &out, &format!("drifting bar, 2x2x1 restarted on {split}"));
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

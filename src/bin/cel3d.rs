@@ -41,7 +41,8 @@ enum Cmd {
         #[arg(long, value_name = "N")]
         checkpoint_every: Option<u64>,
         /// Continue the scene's run from a checkpoint (the scene gives the run control; the
-        /// checkpoint must come from the same grid and materials).
+        /// checkpoint must come from the same grid and materials), on any rank count: a
+        /// multi-rank checkpoint is named without its `.rank<r>of<n>` suffix.
         #[arg(long, value_name = "FILE")]
         restart: Option<PathBuf>,
         /// Boxes per axis of the MPI decomposition, e.g. 2x1x1 (default: the factorisation of
@@ -389,8 +390,15 @@ fn restart_from(
     file: &std::path::Path,
     scene_sim: &cel3d::sim::Simulation,
 ) -> Result<cel3d::sim::Simulation, CelError> {
-    // under MPI each rank reads its own file of the checkpoint (FILE.rank<r>of<n>)
-    let sim = cel3d::checkpoint::read_on(file, scene_sim.threads, scene_sim.memory_limit, scene_sim.comm.clone())?;
+    // under MPI each rank reads its own file of the checkpoint (FILE.rank<r>of<n>); written on
+    // another rank count or decomposition (--decomposition), it is redistributed
+    let sim = cel3d::checkpoint::read_on_boxes(
+        file,
+        scene_sim.threads,
+        scene_sim.memory_limit,
+        scene_sim.comm.clone(),
+        scene_sim.decomposition,
+    )?;
     let names = |s: &cel3d::sim::Simulation| s.materials.iter().map(|m| m.name.clone()).collect::<Vec<_>>();
     if sim.cells()? != scene_sim.cells()? || names(&sim) != names(scene_sim) || sim.axes != scene_sim.axes {
         return Err(CelError::arg(
@@ -456,7 +464,9 @@ fn run(args: RunArgs) -> Result<(), CelError> {
         Some(file) => {
             sim = restart_from(file, &sim)?;
             let s = sim.running("run")?;
-            eprintln!("restarted from {} at cycle {} (t = {:.6e} s)", file.display(), s.cycle, s.time);
+            if root {
+                eprintln!("restarted from {} at cycle {} (t = {:.6e} s)", file.display(), s.cycle, s.time);
+            }
         }
         None => sim.initialize()?,
     }

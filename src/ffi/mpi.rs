@@ -45,10 +45,12 @@ pub unsafe extern "C" fn cel_sim_create_mpi(
     })
 }
 
-/// Restarts a checkpoint written by a handle on the ranks of a communicator (each rank reads
-/// its own file, `path` + `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of
-/// `fortran_comm`, which must have as many ranks as the run that wrote it. Collective. Results
-/// continue bit for bit. Without the `mpi` feature: `CEL_ERR_NOT_BUILT`.
+/// Restarts a checkpoint written by a handle on the ranks of a communicator (files `path` +
+/// `.rank<r>of<n>`, as `cel_sim_checkpoint` wrote them) on the ranks of `fortran_comm`.
+/// Collective. On the writers' rank count each rank reads its own file; on another, each reads
+/// every file in turn and keeps its box of the automatic decomposition. Results continue bit
+/// for bit either way. Per-rank files of two rank counts beside `path`: `CEL_ERR_IO`. Without
+/// the `mpi` feature: `CEL_ERR_NOT_BUILT`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_sim_restart_mpi(
     path: *const std::ffi::c_char,

@@ -90,7 +90,8 @@ pub unsafe extern "C" fn cel_sim_checkpoint(sim: *mut cel_sim, path: *const c_ch
 }
 
 /// Creates a running handle from a checkpoint written by `cel_sim_checkpoint` (or the runner's
-/// `--checkpoint-every`) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
+/// `--checkpoint-every`; a multi-rank one, `path` + `.rank<r>of<n>`, is gathered onto this one
+/// rank) and stores it in `*out_sim`; `config` (may be NULL) sets threads and
 /// memory budget as for `cel_sim_create` (results do not depend on the thread count). A
 /// truncated, damaged or foreign file is rejected (`CEL_ERR_IO`, nothing loaded, `*out_sim`
 /// NULL). Free with `cel_sim_destroy`.

@@ -58,10 +58,14 @@ pub const PACKED: usize = 28;
 
 /// Appends particle `n`'s full state (with its start-of-step centre) to `out`.
 pub fn pack(rebar: &Rebar, n: usize, out: &mut Vec<f64>) {
-    let p = &rebar.particles;
+    pack_particle(&rebar.particles, &rebar.before, n, out);
+}
+
+/// Appends particle `n` of `p` (start-of-step centres `before`) to `out`, as [`pack`] does.
+pub fn pack_particle(p: &Particles, before: &[Vec<f64>; 3], n: usize, out: &mut Vec<f64>) {
     out.push(p.id[n] as f64);
     for d in 0..3 {
-        out.extend([p.position[d][n], p.origin[d][n], p.size[d][n], p.velocity[d][n], rebar.before[d][n]]);
+        out.extend([p.position[d][n], p.origin[d][n], p.size[d][n], p.velocity[d][n], before[d][n]]);
     }
     out.extend([p.mass[n], p.bar[n] as f64, p.material[n] as f64, p.density[n], p.sie[n], p.plastic_strain[n]]);
     out.extend(p.stress.iter().map(|s| s[n]));
@@ -75,6 +79,11 @@ pub fn rebuild(rebar: &mut Rebar, keep: &[usize], received: &[f64]) {
         pack(rebar, n, &mut buf);
     }
     buf.extend_from_slice(received);
+    (rebar.particles, rebar.before) = unpack_sorted(&buf);
+}
+
+/// The particles packed in `buf` (by [`pack`]) in id order, with their start-of-step centres.
+pub fn unpack_sorted(buf: &[f64]) -> (Particles, [Vec<f64>; 3]) {
     let rows: Vec<&[f64]> = buf.chunks_exact(PACKED).collect();
     let mut order: Vec<usize> = (0..rows.len()).collect();
     order.sort_unstable_by_key(|&r| rows[r][0] as u64);
@@ -102,8 +111,7 @@ pub fn rebuild(rebar: &mut Rebar, keep: &[usize], received: &[f64]) {
             s.push(v[22 + q]);
         }
     }
-    rebar.particles = p;
-    rebar.before = before;
+    (p, before)
 }
 
 /// True if particle `n`'s influence domain, at the start of the step or now, touches the
