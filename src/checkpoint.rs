@@ -908,6 +908,8 @@ fn read_redistributed(
         let new_offset = g.offset;
         let mut energy = crate::exact::ExactSum::new();
         let mut particles: Vec<f64> = Vec::new();
+        let new_faces = solver.owned_faces();
+        let new_region = solver.box_regions().get(solver.edges.comm.rank()).copied();
         let mut rebar_total: Option<RebarState> = None;
         let mut projectile = None;
         for r in 0..writers {
@@ -966,23 +968,27 @@ fn read_redistributed(
             if let Some(st) = &snap.rebar {
                 let fixed = &carried.as_ref().ok_or_else(|| corrupt("rebar state without bars".into()))?.0;
                 check_rebar(st, fixed)?;
-                // the particles rank r updated (owned by their start-of-step centre), each once
+                // the particles rank r updated (owned by their start-of-step centre), each once,
+                // of those the new box updates or reaches (what the migration would leave it)
+                use crate::kernels::particles::{owns, pack_particle, touches};
                 let gg = &solver.global_grid;
                 let faces: [[f64; 2]; 3] = std::array::from_fn(|d| {
                     let at = |c: usize| gg.nodes[d][crate::mesh::GHOST + c];
                     [at(off[d]), at(off[d] + n[d])]
                 });
                 let lim = crate::kernels::particles::limits(gg);
-                let mut keep = Vec::new();
                 let p = &st.particles;
                 for k in 0..p.len() {
-                    let x = [st.before[0][k], st.before[1][k], st.before[2][k]];
-                    if crate::kernels::particles::owns(x, &faces, &lim) {
-                        keep.push(k);
+                    let before = [st.before[0][k], st.before[1][k], st.before[2][k]];
+                    let size = [p.size[0][k], p.size[1][k], p.size[2][k]];
+                    let wanted = new_region.is_none_or(|reg| {
+                        owns(before, &new_faces, &lim)
+                            || touches(before, size, &reg)
+                            || touches(p.centre(k), size, &reg)
+                    });
+                    if owns(before, &faces, &lim) && wanted {
+                        pack_particle(p, &st.before, k, &mut particles);
                     }
-                }
-                for k in keep {
-                    crate::kernels::particles::pack_particle(p, &st.before, k, &mut particles);
                 }
             }
             if r == 0 {
@@ -1024,17 +1030,12 @@ fn read_redistributed(
         }
         match (rebar_total, carried) {
             (Some(mut st), Some((fixed, void))) => {
-                // every particle on every box, then the migration keeps what each box needs
+                // then the migration hands each box the particles of the others that reach it,
+                // and the census checks that every particle came back exactly once
                 (st.particles, st.before) = crate::kernels::particles::unpack_sorted(&particles);
-                if st.particles.len() != st.total {
-                    return Err(corrupt(format!(
-                        "the files hold {} particles, the run seeded {}",
-                        st.particles.len(),
-                        st.total
-                    )));
-                }
                 load_rebar(solver, st, fixed, void);
                 solver.migrate_particles();
+                solver.census()?;
             }
             (None, None) => {}
             _ => return Err(corrupt("rebar state does not match the declaration".into())),

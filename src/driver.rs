@@ -740,6 +740,16 @@ impl Solver {
         let mut work = [particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false)];
         edges.comm.sum_exact(&mut work);
         rebar.exclusion_work += work[0].value();
+        self.census()?;
+        self.halo_velocity(true);
+        self.exchange_masses();
+        Ok(())
+    }
+
+    /// The particle census over all boxes (collective): every particle updated by exactly one
+    /// box, checked by count and sum of ids; sets the census mass and count and the largest
+    /// bar displacement and plastic strain.
+    pub fn census(&mut self) -> Result<()> {
         let mut largest = [0.0f64; 2];
         // the census: every particle updated by exactly one box (count, sum of ids, mass)
         let mut census: [crate::exact::ExactSum; 3] = std::array::from_fn(|_| crate::exact::ExactSum::new());
@@ -772,8 +782,6 @@ impl Solver {
                 ),
             ));
         }
-        self.halo_velocity(true);
-        self.exchange_masses();
         Ok(())
     }
 

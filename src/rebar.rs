@@ -208,8 +208,8 @@ impl Particles {
     pub fn displacement(&self, p: usize) -> f64 {
         (0..3).map(|d| (self.position[d][p] - self.origin[d][p]).powi(2)).sum::<f64>().sqrt()
     }
-    fn push(&mut self, at: [f64; 3], dl: [f64; 3], density: f64, bar: &Bar) {
-        self.id.push(self.mass.len() as u64);
+    fn push(&mut self, id: u64, at: [f64; 3], dl: [f64; 3], density: f64, bar: &Bar) {
+        self.id.push(id);
         for d in 0..3 {
             self.position[d].push(at[d]);
             self.origin[d].push(at[d]);
@@ -280,10 +280,25 @@ pub fn quantity(p: &Particles, name: &str) -> Result<Vec<f64>> {
 /// lattice 8 times finer per axis). Their density stays rho0, so they carry less material
 /// volume than their boxes.
 pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Particles> {
+    Ok(seed_where(grid, bars, eta, rho0, |_, _| true)?.0)
+}
+
+/// [`seed`] keeping only the particles `wanted(centre, influence-box size)` selects (a box of a
+/// decomposed domain keeps those it updates or reaches), with the ids and masses the whole
+/// seeding gives them; also returns the whole seeding's particle count. Every box walks all of
+/// the bars' cells in the same order, but stores only its own particles.
+pub fn seed_where(
+    grid: &Grid,
+    bars: &[Bar],
+    eta: usize,
+    rho0: &[f64],
+    wanted: impl Fn([f64; 3], [f64; 3]) -> bool,
+) -> Result<(Particles, usize)> {
     if eta < 2 {
         return Err(CelError::arg("eta", format!("must be at least 2 (seed Step 1), got {eta}")));
     }
     let mut out = Particles::default();
+    let mut seeded = 0usize;
     for bar in bars {
         bar.validate()?;
         let density = *rho0.get(bar.material).ok_or_else(|| CelError::unknown("material id", bar.material))?;
@@ -323,10 +338,15 @@ pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Parti
                         let p: [f64; 3] = std::array::from_fn(|d| lo_c[d] + (m[d] as f64 + 0.5) * dl[d]);
                         if keep.contains(p) {
                             if thin {
-                                thin_particles.push(out.len());
                                 thin_boxes += dl[0] * dl[1] * dl[2];
                             }
-                            out.push(p, dl, density, bar);
+                            if wanted(p, dl) {
+                                if thin {
+                                    thin_particles.push(out.len());
+                                }
+                                out.push(seeded as u64, p, dl, density, bar);
+                            }
+                            seeded += 1;
                         }
                     }
                 }
@@ -354,7 +374,7 @@ pub fn seed(grid: &Grid, bars: &[Bar], eta: usize, rho0: &[f64]) -> Result<Parti
             }
         }
     }
-    Ok(out)
+    Ok((out, seeded))
 }
 
 /// Overlap of the intervals [a0, a1] and [b0, b1].

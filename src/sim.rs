@@ -715,18 +715,26 @@ impl Simulation {
             ));
         }
         let rho0: Vec<f64> = self.materials.iter().map(|m| m.model.reference_density().unwrap_or(0.0)).collect();
-        let p = crate::rebar::seed(&solver.global_grid, &spec.bars, spec.eta, &rho0)?;
-        if p.is_empty() {
+        // each box stores the particles it updates or reaches (what the migration would leave it)
+        let owned = solver.owned_faces();
+        let lim = particles::limits(&solver.global_grid);
+        let region = solver.box_regions().get(self.comm.rank()).copied();
+        let wanted = |x: [f64; 3], size: [f64; 3]| {
+            region.is_none_or(|r| particles::owns(x, &owned, &lim) || particles::touches(x, size, &r))
+        };
+        let (p, total) = crate::rebar::seed_where(&solver.global_grid, &spec.bars, spec.eta, &rho0, wanted)?;
+        if total == 0 {
             return Err(CelError::arg("bar", "cel_sim_initialize: no bar lies inside the grid (no particle seeded)"));
         }
-        let owned = solver.owned_faces();
         solver.attach_rebar(p, fixed, void);
+        solver.rebar.as_mut().unwrap().total = total;
         solver.refresh_velocity0();
         let mut rb = solver.rebar.take().unwrap();
         particles::take_velocity(&solver.grid, &mut rb, &solver.fields.velocity0, &owned);
         solver.rebar = Some(rb);
-        // every box seeded every particle: keep those this box needs
+        // the boxes' particles that reach their neighbours' (each box then holds them once)
         solver.migrate_particles();
+        solver.census()?;
         let rb = solver.rebar.as_ref().unwrap();
         let mats = &mut solver.fields.mats;
         particles::deposit(&solver.grid, rb, mats);

@@ -119,13 +119,17 @@ pub fn unpack_sorted(buf: &[f64]) -> (Particles, [Vec<f64>; 3]) {
 /// needs the particle for its deposits and its share of the particle's motion.
 pub fn reaches(rebar: &Rebar, n: usize, region: &[[f64; 2]; 3]) -> bool {
     let p = &rebar.particles;
-    let touches = |x: [f64; 3]| {
-        (0..3).all(|d| {
-            let h = 0.5 * p.size[d][n];
-            x[d] + h >= region[d][0] && x[d] - h <= region[d][1]
-        })
-    };
-    touches(p.centre(n)) || touches([rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]])
+    let size = [p.size[0][n], p.size[1][n], p.size[2][n]];
+    let before = [rebar.before[0][n], rebar.before[1][n], rebar.before[2][n]];
+    touches(p.centre(n), size, region) || touches(before, size, region)
+}
+
+/// True if an influence box of `size` centred at `x` touches `region` (m per axis).
+pub fn touches(x: [f64; 3], size: [f64; 3], region: &[[f64; 2]; 3]) -> bool {
+    (0..3).all(|d| {
+        let h = 0.5 * size[d];
+        x[d] + h >= region[d][0] && x[d] - h <= region[d][1]
+    })
 }
 
 /// Tension limit of particle-carried steel in units of its flow stress: the mean stress at
