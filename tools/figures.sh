@@ -5,8 +5,9 @@
 #   convergence.png, error_vs_cost.png               (tools/convergence.py, ~12 min)
 #   rc_slab_residual.png                             (tools/plot_rc_slab.py, from the runs of
 #                                                     bash tools/rc_slab.sh 0.02, ~40 min)
-#   rc_slab_fc.png                                   (tools/plot_rc_slab_series.py, from the
-#                                                     half-cell-contact fc runs, ~50 min)
+#   rc_slab_fc.png, rc_slab_thickness.png            (tools/plot_rc_slab_series.py, from the
+#                                                     half-cell-contact fc and thickness runs,
+#                                                     ~50 + ~70 min)
 #
 #   bash tools/figures.sh [RUN_ROOT]     (default output/forrestal2003/h0.016)
 #
@@ -35,6 +36,11 @@ half=output/rc-slab-half
 if [ ! -f $half/h0.02/v1500-fc20/summary.json ]; then
   CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" bash tools/rc_slab.sh 0.02 $half \
     scenes/rc-slab/v1500.toml scenes/rc-slab/variants/v1500-fc20.toml scenes/rc-slab/variants/v1500-fc100.toml
+fi
+if [ ! -f $half/h0.02/v1500-t1.75/summary.json ]; then
+  CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" bash tools/rc_slab.sh 0.02 $half \
+    scenes/rc-slab/variants/v1500-t1.25.toml scenes/rc-slab/variants/v1500-t1.5.toml \
+    scenes/rc-slab/variants/v1500-t1.75.toml
 fi
 python3 tools/plot_rc_slab_series.py $half/h0.02 --out-fc docs/img/rc_slab_fc.png \
   --out-thickness docs/img/rc_slab_thickness.png --label "cel3d, 20 mm, half-cell contact (paid)"
