@@ -126,7 +126,7 @@ module cel3d
        type(c_ptr), intent(out) :: sim
        integer(c_int32_t) :: st
      end function
-     !> Restart of a multi-rank checkpoint on the ranks of a communicator (same rank count).
+     !> Restart of a checkpoint on the ranks of a communicator, on any rank count (another count redistributes the boxes).
      function c_cel_sim_restart_mpi(path, config, fortran_comm, sim) bind(C, name="cel_sim_restart_mpi") result(st)
        import :: c_ptr, c_char, c_int32_t
        character(kind=c_char), dimension(*), intent(in) :: path
