@@ -631,7 +631,9 @@ const char *cel_sim_last_error(const cel_sim *sim);
 // (1 accepts cfl >= 1, for scenes built to go unstable; default 0), "contact_band" (nodes
 // outside the projectile's surface its contact acts on, in cells, 0-2, default 1),
 // "exclusion_paid" (1: the projectile pays the work of squeezing target out of its volume;
-// 0, default: that work is reported as energy created),
+// 0, default: that work is reported as energy created), "pressure_relaxation" (1, default:
+// gases and Mie-Grueneisen materials sharing a cell relax to a common pressure after the
+// Lagrangian phase; 0: equal strain alone),
 // "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 // "history_every" (cycles between history rows, >= 1, default 1).
 int32_t cel_sim_set_control(cel_sim *sim, const char *name, double value);

@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 6;
+pub const FORMAT_VERSION: u32 = 7;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -296,7 +296,8 @@ packed!(Controls {
     cfl_unchecked,
     hourglass,
     contact_band,
-    exclusion_paid
+    exclusion_paid,
+    pressure_relaxation
 });
 packed!(Geometry { diameter, length, nose, mass });
 packed!(State { centre, axis, velocity, omega });

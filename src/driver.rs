@@ -65,6 +65,9 @@ pub struct Controls {
     /// The projectile pays the exclusion's compression work (control `exclusion_paid`,
     /// `couple::pay_exclusion`); off: the work is the coupling's reported energy gap.
     pub exclusion_paid: bool,
+    /// Relax the pressures of the gases and Mie-Grueneisen materials sharing a cell after the
+    /// Lagrangian phase (control `pressure_relaxation`, `pdv::relax_pressures`); default on.
+    pub pressure_relaxation: bool,
 }
 
 impl Default for Controls {
@@ -81,6 +84,7 @@ impl Default for Controls {
             hourglass: crate::kernels::hourglass::DEFAULT_KAPPA,
             contact_band: crate::kernels::couple::DEFAULT_CONTACT_BAND,
             exclusion_paid: false,
+            pressure_relaxation: true,
         }
     }
 }
@@ -478,6 +482,9 @@ impl Solver {
             pdv::correct(g, &mut f.mats, occ, &f.volume_flux, &f.viscosity);
             let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
             pdv::relax_against_void(g, &self.models, &mut f.mats, occ, &f.volume_flux);
+            if self.controls.pressure_relaxation && pdv::relaxation_applies(&self.models, &f.mats) {
+                pdv::relax_pressures(g, &self.models, &mut f.mats, &f.volume_flux);
+            }
         });
         if self.strengths.iter().any(|s| matches!(s, crate::materials::Strength::Hjc(_))) {
             timed!(self, 9, strength::compaction(g, &self.strengths, &mut f.mats));

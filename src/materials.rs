@@ -10,6 +10,29 @@ use crate::error::{CelError, Result, check_positive};
 /// collapses the time step.
 pub const VF_DUST: f64 = 1e-8;
 
+/// Free void fraction above which a cell is a free surface for a Mie-Grueneisen solid: there
+/// the solid carries no tension (pressure floor 0) and opens void when stretched
+/// (`pdv::relax_against_void`). Below it the void is a trace the remap left behind, and the
+/// solid behaves as in a full cell: it carries tension, and the trace still closes when the
+/// solid is compressed. Before 2026-12-17 any void counted, and the traces the fuzzy remap
+/// spreads through a Taylor bar let its whole interior open 25% void at zero tension when the
+/// bar rebounded (docs/DESIGN.md, "Multi-material cells"). The 42CrMo4 bar at 0.8 mm gives the
+/// same shape for 1e-4, 1e-3 and 1e-2 (27.63 / 27.63 / 27.65 mm long).
+pub const VF_SURFACE: f64 = 1e-3;
+
+/// True if a cell whose void fraction is `void` (the rigid projectile's share `occ` removed)
+/// is a free surface for solids (see [`VF_SURFACE`]).
+#[inline(always)]
+pub fn free_surface(void: f64, occ: f64) -> bool {
+    void - occ > VF_SURFACE
+}
+
+/// Free void of cell `c`: the void materials' fractions less the rigid projectile's share `occ`.
+#[inline(always)]
+pub fn free_void(mats: &[crate::fields::MaterialFields], c: usize, occ: f64) -> f64 {
+    mats.iter().filter(|m| m.is_void()).map(|m| m.vf_at(c)).sum::<f64>() - occ
+}
+
 /// Most materials one scene may declare (fixed so that kernels need no allocation).
 pub const MAX_MATERIALS: usize = 16;
 
@@ -332,15 +355,36 @@ pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, hist: History, floor: f64)
     if matches!(model, Model::Hjc(_)) { (p, c2) } else { (p.max(floor), c2) }
 }
 
-/// The pressure floor of material `mf` in a cell (see [`eos_in_cell`]).
-#[inline]
-pub fn pressure_floor(mf: &crate::fields::MaterialFields, void_cell: bool) -> f64 {
-    if mf.carried {
-        mf.tension_floor
-    } else if void_cell {
-        0.0
-    } else {
-        f64::NEG_INFINITY
+/// The pressure floors of one material in a cell (see [`eos_in_cell`]): `full` in a cell
+/// without a free surface, `surface` in a cell whose free void (void beyond the rigid
+/// projectile's share) exceeds `threshold`: any void for gases, [`VF_SURFACE`] for
+/// Mie-Grueneisen solids (a trace of void left by the remap is not a surface). Rebar carried by
+/// particles keeps its tension limit everywhere.
+#[derive(Clone, Copy, Debug)]
+pub struct Floors {
+    full: f64,
+    surface: f64,
+    threshold: f64,
+}
+
+impl Floors {
+    /// Floors of material `mf` of model `model`.
+    pub fn of(model: &Model, mf: &crate::fields::MaterialFields) -> Floors {
+        if mf.carried {
+            return Floors { full: mf.tension_floor, surface: mf.tension_floor, threshold: 0.0 };
+        }
+        let threshold = if matches!(model, Model::MieGruneisen(_)) { VF_SURFACE } else { 0.0 };
+        Floors { full: f64::NEG_INFINITY, surface: 0.0, threshold }
+    }
+    /// The floor in a cell with free void fraction `free_void`.
+    #[inline(always)]
+    pub fn at(&self, free_void: f64) -> f64 {
+        if free_void > self.threshold { self.surface } else { self.full }
+    }
+    /// The floor in a cell without void.
+    #[inline(always)]
+    pub fn full(&self) -> f64 {
+        self.full
     }
 }
 

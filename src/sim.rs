@@ -519,13 +519,14 @@ impl Simulation {
                 }
                 c.hourglass = value;
             }
-            "kinetic_energy_fix" | "cfl_unchecked" | "exclusion_paid" => {
+            "kinetic_energy_fix" | "cfl_unchecked" | "exclusion_paid" | "pressure_relaxation" => {
                 if value != 0.0 && value != 1.0 {
                     return Err(CelError::arg("value", format!("{name} must be 0 or 1, got {value}")));
                 }
                 match name {
                     "cfl_unchecked" => c.cfl_unchecked = value == 1.0,
                     "exclusion_paid" => c.exclusion_paid = value == 1.0,
+                    "pressure_relaxation" => c.pressure_relaxation = value == 1.0,
                     _ => c.kinetic_energy_fix = value == 1.0,
                 }
             }
@@ -561,7 +562,7 @@ impl Simulation {
                     name,
                     "cfl, cfl_unchecked, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, \
                      viscosity_quadratic, viscosity_linear, hourglass, kinetic_energy_fix, contact_band, exclusion_paid, \
-                     fill_samples, history_every",
+                     pressure_relaxation, fill_samples, history_every",
                 ));
             }
         }
@@ -1341,14 +1342,15 @@ impl Simulation {
                         Src::MatPressure(m) => {
                             let mf = &f.mats[*m];
                             if mf.vf_at(c) > 0.0 {
-                                let void_cell = f.mats.iter().any(|x| x.is_void() && x.vf_at(c) > 0.0);
+                                let occ = s.projectile.as_ref().map_or(0.0, |p| p.fraction[c]);
+                                let free = crate::materials::free_void(&f.mats, c, occ);
                                 let (rho, e) = (mf.density[c], mf.sie[c]);
                                 crate::materials::eos_in_cell(
                                     &s.models[*m],
                                     rho,
                                     e,
                                     mf.history(c),
-                                    crate::materials::pressure_floor(mf, void_cell),
+                                    crate::materials::Floors::of(&s.models[*m], mf).at(free),
                                 )
                                 .0
                             } else {

@@ -105,8 +105,50 @@ fn taylor(sim: &cel3d::sim::Simulation) -> (f64, f64) {
     (len, foot)
 }
 
+/// Reduced Taylor bar (42CrMo4 at 0.8 mm cells, R0 / 4; the acceptance is asserted at 0.4 mm in
+/// the ignored test below): the bar's interior stays solid. Along the axis, more than 3 cells
+/// below the top, the steel fraction stays above 1 - `VF_SURFACE` (void below that is a trace
+/// of the remap; a steel bar at these stresses does not cavitate), so the length counted from
+/// the fractions and the extent (half crossing at the top) agree within one cell. Until
+/// 2026-12-17 every trace of void made a cell a zero-tension free surface and the rebounding bar
+/// opened 25% void inside (docs/DESIGN.md). Mass to 1e-12 (closed box), total energy to 1e-12
+/// (the remap's unbalanced part counted; round-off over 1,600 cycles, measured 8e-16).
 #[test]
-#[ignore = "known gap (issue 3): at 0.4 mm cells the 42CrMo4 bar ends at L = 20.3 mm (reference 26.5) and foot 10.2 mm (11.15): too soft"]
+fn taylor_bar_interior_stays_solid() {
+    let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4.toml", 2, |s| {
+        s.replace("cells = 20 }", "cells = 10 }").replace("cells = 86 }", "cells = 43 }")
+    });
+    let m0 = sim.running("t").unwrap().initial.mass;
+    let e0 = sim.running("t").unwrap().initial.total_energy();
+    sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    let s = sim.running("t").unwrap();
+    let g = &s.grid;
+    let [nx, ny, nz] = g.cells;
+    assert_eq!([nx, ny, nz], [10, 10, 43]);
+    let vf = field(&sim, "volume_fraction/steel");
+    let axis: Vec<f64> = (0..nz).map(|k| vf[nx * ny * k]).collect();
+    let dz = g.width[2][2];
+    let top = (0..nz - 1).rev().find(|&k| axis[k] >= 0.5 && axis[k + 1] < 0.5).unwrap();
+    let extent = (top as f64 + 0.5 + (axis[top] - 0.5) / (axis[top] - axis[top + 1])) * dz;
+    let inside = axis[..top - 3].iter().cloned().fold(1.0, f64::min);
+    let (len, foot) = taylor(&sim);
+    let energy = (s.totals().total_energy() - s.energy_unbalanced_total()) / e0 - 1.0;
+    println!(
+        "Taylor 42CrMo4 at 0.8 mm: length {:.2} mm (extent {:.2} mm), foot {:.2} mm, smallest axis fraction inside {inside:.3e}, {} cycles, mass error {:.2e}, energy error {energy:.2e}",
+        len * 1e3,
+        extent * 1e3,
+        foot * 1e3,
+        s.cycle,
+        rel(s.totals().mass, m0)
+    );
+    assert!(inside >= 1.0 - cel3d::materials::VF_SURFACE, "void inside the bar: {inside}");
+    assert!((len - extent).abs() <= dz, "length {len} against extent {extent}");
+    assert!(rel(s.totals().mass, m0).abs() <= 1e-12, "mass");
+    assert!(energy.abs() <= 1e-12, "energy {energy}");
+}
+
+#[test]
+#[ignore = "known gap (issue 3), 1,600 s: at 0.4 mm cells the 42CrMo4 bar ends at L = 27.04 mm (reference 26.52, +2.0%, met) with a foot of 10.56 mm (11.15, -5.3%, outside 5%)"]
 fn taylor_bar_42crmo4_final_shape() {
     let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4.toml", 2, |s| s);
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
@@ -142,4 +184,259 @@ fn steel_at_rest_stays_at_rest() {
     let m = u.iter().flatten().fold(0.0f64, |a, &b| a.max(b.abs()));
     println!("largest speed after 700 steps: {m:.3e} m/s");
     assert!(m < 1e-9, "a bar at rest moves at {m:e} m/s");
+}
+
+/// Exact (Rankine-Hugoniot) solution of issue 3's elastic-plastic piston, coded here from the
+/// equations, not from the crate: Mie-Grueneisen (seed Eq. 27 with a = s2 = s3 = 0)
+/// p = rho0 c0^2 mu (1 + (1 - gamma0/2) mu) / (1 - (s1 - 1) mu)^2 + gamma0 rho0 e, hypoelastic
+/// shear in uniaxial strain, s_xx = -(4/3) G ln(rho / rho0), von Mises perfect plasticity
+/// (|s_xx| <= 2Y/3), normal stress sigma = p - s_xx (compression positive). The elastic
+/// precursor takes the material at rest to the elastic limit H (s_xx = -2Y/3); the plastic
+/// shock takes H to the piston's velocity on the yield surface. Both jumps satisfy mass,
+/// momentum and energy (e_b - e_a = (sigma_a + sigma_b)(1/rho_a - 1/rho_b)/2). Returns
+/// (precursor speed, u_H, p_H, plastic speed, rho_2, p_2), material-at-rest frame.
+fn piston_exact(rho0: f64, c0: f64, gamma0: f64, s1: f64, g: f64, y: f64, up: f64) -> [f64; 6] {
+    let cold = |rho: f64| {
+        let mu = rho / rho0 - 1.0;
+        rho0 * c0 * c0 * mu * (1.0 + (1.0 - 0.5 * gamma0) * mu) / (1.0 - (s1 - 1.0) * mu).powi(2)
+    };
+    // energy behind a jump from (rho_a, e_a, sigma_a) to rho_b with sigma_b = p(rho_b, e_b) + 2Y/3:
+    // e_b - e_a = (sigma_a + sigma_b) dv / 2 is linear in e_b
+    let behind = |rho_a: f64, e_a: f64, sig_a: f64, rho_b: f64| {
+        let dv = 1.0 / rho_a - 1.0 / rho_b;
+        let e_b = (e_a + 0.5 * (sig_a + cold(rho_b) + 2.0 * y / 3.0) * dv) / (1.0 - 0.5 * gamma0 * rho0 * dv);
+        (e_b, cold(rho_b) + gamma0 * rho0 * e_b)
+    };
+    let rho_h = rho0 * (y / (2.0 * g)).exp();
+    let (e_h, p_h) = behind(rho0, 0.0, 0.0, rho_h);
+    let sig_h = p_h + 2.0 * y / 3.0;
+    let u_e = (sig_h / (rho0 * (1.0 - rho0 / rho_h))).sqrt();
+    let u_h = sig_h / (rho0 * u_e);
+    // plastic jump: (u_2 - u_H)^2 = (sigma_2 - sigma_H)(1/rho_H - 1/rho_2), bisection on rho_2
+    let mismatch = |rho2: f64| {
+        let (_, p2) = behind(rho_h, e_h, sig_h, rho2);
+        (p2 - p_h) * (1.0 / rho_h - 1.0 / rho2) - (up - u_h).powi(2)
+    };
+    let (mut lo, mut hi) = (rho_h * (1.0 + 1e-12), rho_h * 1.2);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mismatch(mid) > 0.0 { hi = mid } else { lo = mid }
+    }
+    let rho2 = 0.5 * (lo + hi);
+    let (_, p2) = behind(rho_h, e_h, sig_h, rho2);
+    let m = (up - u_h) / (1.0 / rho_h - 1.0 / rho2); // mass flux through the plastic shock
+    [u_e, u_h, p_h, u_h + m / rho_h, rho2, p2]
+}
+
+/// Issue 3 acceptance: the elastic-plastic piston (aluminium-like: rho0 2790, c0 5330 m/s,
+/// s1 1.34, gamma0 2.0, G 28.6 GPa, Y 0.26 GPa; piston 100 m/s; 5 us), run in the piston's
+/// frame (the material strikes a wall at 100 m/s; 40 mm, 200 cells). Both waves are present;
+/// their fronts (half heights of the velocity jumps) are within 2 cells of the exact ones, and
+/// the plateaus behind them (pressure, and the velocity in the material-at-rest frame) are
+/// within 2% of the exact Rankine-Hugoniot states of [`piston_exact`]. Plateau: the mean over
+/// the cells between 25% and 75% of the way from the wall to the plastic front, and from the
+/// plastic front to the precursor, 3 cells clear of each front.
+#[test]
+fn elastic_plastic_piston_against_the_rankine_hugoniot_solution() {
+    let (rho0, c0, gamma0, s1, g, y, up, t) = (2790.0, 5330.0, 2.0, 1.34, 28.6e9, 0.26e9, 100.0, 5.0e-6);
+    let n = 200;
+    let h = 0.04 / n as f64;
+    let scene = format!(
+        r#"
+[grid]
+x = {{ lo = 0.0, hi = 0.04, cells = {n} }}
+y = {{ lo = 0.0, hi = {h}, cells = 1 }}
+z = {{ lo = 0.0, hi = {h}, cells = 1 }}
+[boundaries]
+default = "symmetry"
+x_lo = "wall"
+x_hi = "outflow"
+[[materials]]
+name = "aluminium"
+model = "mie_gruneisen"
+rho0 = {rho0}
+c0 = {c0}
+gamma0 = {gamma0}
+s1 = {s1}
+strength = {{ model = "elastic_plastic", shear_modulus = {g}, yield_stress = {y} }}
+[[regions]]
+material = "aluminium"
+shape = "all"
+density = {rho0}
+sie = 0.0
+velocity = [-{up}, 0.0, 0.0]
+[run]
+end_time = {t}
+"#
+    );
+    let (mut sim, spec) = cel3d::scene::parse(&scene, std::path::Path::new("piston.toml")).unwrap();
+    sim.threads = 1;
+    sim.initialize().unwrap();
+    sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    let [u_e, u_h, p_h, u_p, rho2, p2] = piston_exact(rho0, c0, gamma0, s1, g, y, up);
+    let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * h).collect();
+    // velocities in the material-at-rest frame (the wall moves at +up)
+    let u: Vec<f64> = field(&sim, "velocity_x").iter().map(|v| v + up).collect();
+    let p = field(&sim, "pressure");
+    // fronts in the wall's frame: the waves run at their speed minus the piston's
+    let (xe_exact, xp_exact) = ((u_e - up) * t, (u_p - up) * t);
+    let xe = front(&x, &u, 0.5 * u_h);
+    let xp = front(&x, &u, 0.5 * (u_h + up));
+    let mean = |v: &[f64], a: f64, b: f64| {
+        let cells: Vec<f64> = (0..n).filter(|&i| x[i] > a && x[i] < b).map(|i| v[i]).collect();
+        cells.iter().sum::<f64>() / cells.len() as f64
+    };
+    let (p2_num, u2_num) = (mean(&p, 0.25 * xp, 0.75 * xp), mean(&u, 0.25 * xp, 0.75 * xp));
+    let (ph_num, uh_num) = (mean(&p, xp + 3.0 * h, xe - 3.0 * h), mean(&u, xp + 3.0 * h, xe - 3.0 * h));
+    println!(
+        "piston: precursor at {:.3} mm (exact {:.3}, {:+.2} cells), {:.1} MPa / {:.2} m/s (exact {:.1} / {:.2}); \
+         plastic wave at {:.3} mm (exact {:.3}, {:+.2} cells), {:.1} MPa / {:.2} m/s (exact {:.1} MPa / {:.2} m/s, rho {:.1}); \
+         exact wave speeds {:.1} / {:.1} m/s",
+        xe * 1e3,
+        xe_exact * 1e3,
+        (xe - xe_exact) / h,
+        ph_num / 1e6,
+        uh_num,
+        p_h / 1e6,
+        u_h,
+        xp * 1e3,
+        xp_exact * 1e3,
+        (xp - xp_exact) / h,
+        p2_num / 1e6,
+        u2_num,
+        p2 / 1e6,
+        up,
+        rho2,
+        u_e,
+        u_p
+    );
+    assert!((xe - xe_exact).abs() <= 2.0 * h && (xp - xp_exact).abs() <= 2.0 * h, "fronts {xe} {xp}");
+    assert!((p2_num / p2 - 1.0).abs() <= 0.02 && (u2_num / up - 1.0).abs() <= 0.02, "plastic plateau");
+    assert!((ph_num / p_h - 1.0).abs() <= 0.02 && (uh_num / u_h - 1.0).abs() <= 0.02, "elastic plateau");
+}
+
+/// Issue 3's hard cases (scenes/hard_cases/): each runs to its end time through the health
+/// check (which stops a run at the first NaN or negative density, energy or fraction), every
+/// cell field is finite at the end, every volume fraction is in [0, 1] and they sum to 1
+/// (round-off of the remap's divisions, 1e-12), each material's mass is conserved to 1e-12
+/// relative (closed boxes) and the total energy, less the part the remap could not balance
+/// (counted, `energy_unbalanced_by_remap_J`), to 1e-12 relative: the Lagrangian phase, the
+/// relaxations and the remap conserve it to round-off (measured: below 1e-15 after 450-1900
+/// cycles).
+#[test]
+fn hard_cases_run_to_completion() {
+    for (scene, materials) in [
+        ("scenes/hard_cases/steel_flyer_1500.toml", &["steel", "vacuum"][..]),
+        ("scenes/hard_cases/steel_air_void.toml", &["steel", "air", "vacuum"][..]),
+        ("scenes/hard_cases/thin_plate_500.toml", &["steel", "vacuum"][..]),
+    ] {
+        let (mut sim, spec) = scene_sim(scene, 2, |s| s);
+        let names: Vec<&str> = materials.iter().copied().filter(|&m| m != "vacuum").collect();
+        let masses = |sim: &cel3d::sim::Simulation| -> Vec<f64> {
+            let g = &sim.running("t").unwrap().grid;
+            let vol: Vec<f64> = (0..g.cells[2])
+                .flat_map(|k| (0..g.cells[1]).flat_map(move |j| (0..g.cells[0]).map(move |i| (i, j, k))))
+                .map(|(i, j, k)| g.width[0][i + 2] * g.width[1][j + 2] * g.width[2][k + 2])
+                .collect();
+            names
+                .iter()
+                .map(|m| {
+                    let f = field(sim, &format!("volume_fraction/{m}"));
+                    let r = field(sim, &format!("material_density/{m}"));
+                    (0..vol.len()).map(|c| f[c] * r[c] * vol[c]).sum()
+                })
+                .collect()
+        };
+        let m0 = masses(&sim);
+        let e0 = sim.running("t").unwrap().initial.total_energy();
+        sim.advance_to(spec.end_time, |_, _| true).unwrap();
+        let s = sim.running("t").unwrap();
+        let (cycles, t) = (s.cycle, s.time);
+        let energy = (s.totals().total_energy() - s.energy_unbalanced_total()) / e0 - 1.0;
+        let unbalanced = s.energy_unbalanced_total() / e0;
+        for name in sim.field_names() {
+            let v = field(&sim, &name);
+            assert!(v.iter().all(|x| x.is_finite()), "{scene}: {name} not finite");
+        }
+        let fr: Vec<Vec<f64>> = materials.iter().map(|m| field(&sim, &format!("volume_fraction/{m}"))).collect();
+        for c in 0..fr[0].len() {
+            assert!(
+                fr.iter().all(|f| (-1e-12..=1.0 + 1e-12).contains(&f[c])),
+                "{scene}: fraction out of [0, 1] at {c}"
+            );
+            assert!((fr.iter().map(|f| f[c]).sum::<f64>() - 1.0).abs() <= 1e-12, "{scene}: fractions at {c}");
+        }
+        let m1 = masses(&sim);
+        let mass_err: Vec<f64> = m0.iter().zip(&m1).map(|(a, b)| rel(*b, *a)).collect();
+        println!(
+            "{scene}: t = {t:.3e} s after {cycles} cycles; mass errors {}; energy error {energy:.2e} (unbalanced by the remap {unbalanced:.2e})",
+            mass_err.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>().join(", ")
+        );
+        assert!((t / spec.end_time - 1.0).abs() <= 1e-12, "{scene} stopped at {t}");
+        assert!(mass_err.iter().all(|e| e.abs() <= 1e-12), "{scene}: mass {mass_err:?}");
+        assert!(energy.abs() <= 1e-12, "{scene}: energy {energy}");
+    }
+}
+
+/// Issue 3's interface transport case as stated: a rebar-steel cube of edge 10 cells moving
+/// along the space diagonal (100 m/s per axis) through void for 20 cell widths (11.55 per axis),
+/// 28^3 cells of 1 mm. Asserted: the steel mass to 1e-12 relative (the remap conserves it
+/// exactly up to round-off) and the volume-fraction centroid within 0.1 cell of the exact
+/// displacement on each axis. Reported (docs/VALIDATION.md): the share of the mass in cells with
+/// a steel fraction below 0.5 (target <= 15%).
+#[test]
+fn steel_cube_translates_diagonally_through_void() {
+    use cel3d::regions::Shape;
+    use cel3d::sim::{Region, Thermo};
+    let (n, h, u) = (28, 1.0e-3, 100.0);
+    let (mut s, _, steel) = void_and_steel([n, n, n], h, [0.0; 3]);
+    s.threads = 2;
+    let (lo, edge) = (3.0 * h, 10.0 * h);
+    s.add_region(Region {
+        material: steel,
+        shape: Shape::Box { lo: [lo; 3], hi: [lo + edge; 3] },
+        density: 7860.0,
+        thermo: Thermo::Sie(0.0),
+        velocity: [u; 3],
+    })
+    .unwrap();
+    s.initialize().unwrap();
+    let m0 = s.running("t").unwrap().initial.mass;
+    let travel = 20.0 * h / 3f64.sqrt();
+    let t_end = travel / u;
+    s.advance_to(t_end, |_, _| true).unwrap();
+    let sol = s.running("t").unwrap();
+    let m1 = sol.totals().mass;
+    let vf = field(&s, "volume_fraction/steel");
+    let rho = field(&s, "material_density/steel");
+    let (mut centre, mut sv, mut low, mut tot) = ([0.0; 3], 0.0, 0.0, 0.0);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let c = i + n * (j + n * k);
+                for (d, idx) in [i, j, k].into_iter().enumerate() {
+                    centre[d] += vf[c] * (idx as f64 + 0.5) * h;
+                }
+                sv += vf[c];
+                let m = vf[c] * rho[c];
+                tot += m;
+                if vf[c] < 0.5 {
+                    low += m;
+                }
+            }
+        }
+    }
+    let exact = lo + 0.5 * edge + travel;
+    let err: Vec<f64> = centre.iter().map(|c| (c / sv - exact) / h).collect();
+    println!(
+        "cube: {} cycles, mass error {:.2e}, centroid error ({:.2e}, {:.2e}, {:.2e}) cells, mass in cells with fraction < 0.5: {:.1}%",
+        sol.cycle,
+        rel(m1, m0),
+        err[0],
+        err[1],
+        err[2],
+        100.0 * low / tot
+    );
+    assert!(rel(m1, m0).abs() <= 1e-12, "mass");
+    assert!(err.iter().all(|e| e.abs() <= 0.1), "centroid {err:?}");
 }

@@ -143,7 +143,7 @@ fn sedov_64_diagonal_radius_peak_and_conservation() {
 }
 
 #[test]
-#[ignore = "known gap (issue 2): the grid-aligned shock leads, r_axis = 1.045 at 64^3 against the 3% acceptance"]
+#[ignore = "known gap (issue 2): the grid-aligned shock leads, r_axis = 1.048 at 64^3 against the 3% acceptance (docs/VALIDATION.md)"]
 fn sedov_64_axis_radius() {
     let (_, rho) = sedov_run(64, 2);
     let (ra, _, _) = sedov_measure(&rho, 64, 1.2);

@@ -155,7 +155,9 @@ pub unsafe extern "C" fn cel_sim_last_error(sim: *const cel_sim) -> *const c_cha
 /// (1 accepts cfl >= 1, for scenes built to go unstable; default 0), "contact_band" (nodes
 /// outside the projectile's surface its contact acts on, in cells, 0-2, default 1),
 /// "exclusion_paid" (1: the projectile pays the work of squeezing target out of its volume;
-/// 0, default: that work is reported as energy created),
+/// 0, default: that work is reported as energy created), "pressure_relaxation" (1, default:
+/// gases and Mie-Grueneisen materials sharing a cell relax to a common pressure after the
+/// Lagrangian phase; 0: equal strain alone),
 /// "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 /// "history_every" (cycles between history rows, >= 1, default 1).
 #[unsafe(no_mangle)]

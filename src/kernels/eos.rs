@@ -27,7 +27,7 @@ pub fn update(
             let c = grid.c(i, j, k);
             let (mut rho, mut p, mut rc2) = (0.0, 0.0, 0.0);
             let occ = if occupied.is_empty() { 0.0 } else { occupied[c] };
-            let void_cell = mats.iter().any(|m| m.is_void() && m.vf_at(c) > occ);
+            let free = crate::materials::free_void(mats, c, occ);
             for (m, mf) in mats.iter().enumerate() {
                 if mf.is_void() {
                     continue;
@@ -41,7 +41,7 @@ pub fn update(
                     mf.density[c],
                     mf.sie[c],
                     mf.history(c),
-                    crate::materials::pressure_floor(mf, void_cell),
+                    crate::materials::Floors::of(&models[m], mf).at(free),
                 );
                 rho += f * mf.density[c];
                 p += f * pm;

@@ -39,7 +39,7 @@ fn work(p_m: f64, dvm: f64, mm: f64, mass: f64, wq: f64) -> f64 {
     -p_m * dvm / mm - wq / mass
 }
 
-/// Half-step pressure of one material; `void_cell`: the cell also holds void.
+/// Half-step pressure of one material, limited to `floor` (`materials::Floors`).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn half_pressure(
@@ -59,12 +59,6 @@ fn half_pressure(
     let e = sie + work(p, dvm, mm, mass, wq);
     let rho_h = mm / (f * v + dvm);
     eos_in_cell(model, rho_h, e, hist, floor).0
-}
-
-/// True if the cell holds free void (void beyond the rigid projectile's share `occ`).
-#[inline(always)]
-fn has_void(nm: usize, f: &[f64; MAX_MATERIALS], voids: &[bool], occ: f64) -> bool {
-    (0..nm).any(|m| voids[m] && f[m] > occ)
 }
 
 #[inline(always)]
@@ -130,11 +124,9 @@ pub fn predict(
     let mut sies: Vec<&[f64]> = Vec::new();
     let mut hists = Vec::new();
     let mut halves = Vec::new();
-    let mut carry = Vec::new();
-    let mut carry_void = Vec::new();
-    for mf in mats.iter_mut() {
-        carry.push(crate::materials::pressure_floor(mf, false));
-        carry_void.push(crate::materials::pressure_floor(mf, true));
+    let mut floors = Vec::new();
+    for (model, mf) in models.iter().zip(mats.iter_mut()) {
+        floors.push(crate::materials::Floors::of(model, mf));
         let MaterialFields { vf, density, sie, extra, half_pressure, .. } = mf;
         voids.push(density.is_empty());
         vfs.push(vf);
@@ -163,7 +155,7 @@ pub fn predict(
             let dvt = dv[0] + dv[1] + dv[2];
             let wq = q[0][c] * dv[0] + q[1][c] * dv[1] + q[2][c] * dv[2];
             let occ = occupied_at(occupied, c);
-            let void_cell = has_void(nm, &f, &voids, occ);
+            let free: f64 = (0..nm).filter(|&m| voids[m]).map(|m| f[m]).sum::<f64>() - occ;
             let (share, factor) = strain_shares(nm, &f, &voids, occ);
             let mut p = 0.0;
             for m in 0..nm {
@@ -182,7 +174,7 @@ pub fn predict(
                     share[m] * dvt,
                     mass,
                     wq,
-                    if void_cell { carry_void[m] } else { carry[m] },
+                    floors[m].at(free),
                 );
                 halves[m].as_ref().unwrap().set(c, pm);
                 p += factor * f[m] * pm;
@@ -263,10 +255,11 @@ pub fn correct(
     });
 }
 
-/// Free-surface relaxation: in every cell that holds void, each solid (Mie-Grueneisen or HJC; HJC
-/// gives up volume to void only once fully damaged) material takes
-/// (or gives back) void volume until its pressure is zero, as far as the void allows, at
-/// constant specific energy (expansion into vacuum does no work). Fractions, densities change;
+/// Free-surface relaxation: in every cell that holds void, each solid (Mie-Grueneisen or HJC)
+/// material takes (or gives back) void volume until its pressure is zero, as far as the void
+/// allows, at constant specific energy (expansion into vacuum does no work). Giving back (opening
+/// void) needs a free surface: HJC only once fully damaged, Mie-Grueneisen only where the free
+/// void exceeds a trace (`materials::VF_SURFACE`). Fractions, densities change;
 /// mass and energy do not, so conservation is untouched.
 pub fn relax_against_void(
     grid: &Grid,
@@ -324,7 +317,10 @@ pub fn relax_against_void(
                 let d = dens[m].as_ref().unwrap();
                 let (rho, e) = (d.get(c), sies[m].unwrap()[c]);
                 let (rho0, may_open) = match &models[m] {
-                    Model::MieGruneisen(mg) => (zero_pressure_density(mg, rho, e), true),
+                    // a solid opens void only at a free surface, not at a trace of void
+                    Model::MieGruneisen(mg) => {
+                        (zero_pressure_density(mg, rho, e), crate::materials::free_surface(fv, occ))
+                    }
                     // concrete opens void only once it has failed (D = 1: no tensile strength);
                     // before that it carries its tension (up to T(1 - D)) like the cell's interior
                     Model::Hjc(h) => {
@@ -350,6 +346,138 @@ pub fn relax_against_void(
                 d.set(c, mass / (vm + dv));
             }
             vfs[void].set(c, v_void.max(0.0) / vc + occ.min(fv));
+        });
+    });
+}
+
+/// True for a material that takes part in the pressure relaxation: it has an EOS whose pressure
+/// follows its density and energy alone (ideal gas, Mie-Grueneisen), and it is advected (not
+/// carried by rebar particles, whose own state sets it). HJC is left out: its pressure follows
+/// the compaction history, and compacting concrete to meet a neighbour's pressure would be an
+/// irreversible crush that the EOS path did not record.
+fn relaxes(model: &Model, mf: &MaterialFields) -> bool {
+    !mf.carried && matches!(model, Model::IdealGas { .. } | Model::MieGruneisen(_))
+}
+
+/// True if the scene can have a cell that [`relax_pressures`] acts on.
+pub fn relaxation_applies(models: &[Model], mats: &[MaterialFields]) -> bool {
+    models.iter().zip(mats).filter(|(m, f)| relaxes(m, f)).count() >= 2
+}
+
+/// Iterations of the pressure relaxation per cell and cycle.
+const RELAX_ITERATIONS: usize = 4;
+/// Largest share of its volume a material gives up or takes in one relaxation iteration.
+const RELAX_STEP: f64 = 0.25;
+
+/// Pressure relaxation (control `pressure_relaxation`, default on; docs/DESIGN.md, "Mixed
+/// cells"): after the corrector, in every cell that holds two or more relaxing materials (see
+/// [`relaxes`]) and no free void, no rigid projectile and no other material, the materials
+/// exchange volume until their pressures agree. Each iteration linearises every pressure,
+/// dp_m = -B_m dV_m / V_m with the bulk modulus B_m = rho_m c_m^2, and gives material m the
+/// volume dV_m = (V_m / B_m)(p_m - P) with P = sum (V_m / B_m) p_m / sum (V_m / B_m), so that the
+/// dV_m sum to zero (the cell's volume is kept), scaled so that no material changes volume by
+/// more than a quarter. Each material does the work -P dV_m at the common pressure P, so the
+/// energies change by amounts that sum to zero (total energy is kept to round-off) and a
+/// material brought to a lower pressure is heated (the exchange is irreversible, as the
+/// equilibration it stands for). Mass is untouched. Without it the equal-strain closure of the
+/// Lagrangian phase squeezes a stiff gas in a cell shared with a soft one as much as the soft
+/// one and the excess stays trapped: a two-gas contact lagged 1.7 cells (issue 3's tube).
+pub fn relax_pressures(grid: &Grid, models: &[Model], mats: &mut [MaterialFields], vol_flux: &[Vec<f64>; 3]) {
+    let nm = mats.len();
+    let s = grid.nstride();
+    let mut roles = Vec::new();
+    let mut vfs = Vec::new();
+    let mut dens = Vec::new();
+    let mut sies = Vec::new();
+    let mut floors = Vec::new();
+    for (model, mf) in models.iter().zip(mats.iter_mut()) {
+        roles.push(relaxes(model, mf));
+        floors.push(crate::materials::Floors::of(model, mf).full());
+        let MaterialFields { vf, density, sie, .. } = mf;
+        vfs.push(Out::opt(vf));
+        dens.push(Out::opt(density));
+        sies.push(Out::opt(sie));
+    }
+    for_planes(grid.irange(2), |k| {
+        interior_plane(grid, k, |i, j, k| {
+            let c = grid.c(i, j, k);
+            let mut f = [0.0; MAX_MATERIALS];
+            let mut present = 0;
+            for m in 0..nm {
+                f[m] = vfs[m].as_ref().map_or(1.0, |o| o.get(c));
+                if f[m] > 0.0 {
+                    if !roles[m] {
+                        return; // void, concrete, a carried bar or (with vf) a projectile's void
+                    }
+                    present += 1;
+                }
+            }
+            if present < 2 {
+                return;
+            }
+            let n = grid.n(i, j, k);
+            let vc = grid.volume(i, j, k)
+                + (vol_flux[0][n + s[0]] - vol_flux[0][n])
+                + (vol_flux[1][n + s[1]] - vol_flux[1][n])
+                + (vol_flux[2][n + s[2]] - vol_flux[2][n]);
+            if !(vc > 0.0) {
+                return; // an inverted cell is the health check's to report
+            }
+            let mut vol = [0.0; MAX_MATERIALS];
+            let mut mass = [0.0; MAX_MATERIALS];
+            let mut rho = [0.0; MAX_MATERIALS];
+            let mut e = [0.0; MAX_MATERIALS];
+            for m in (0..nm).filter(|&m| f[m] > 0.0) {
+                rho[m] = dens[m].as_ref().unwrap().get(c);
+                e[m] = sies[m].as_ref().unwrap().get(c);
+                vol[m] = f[m] * vc;
+                mass[m] = rho[m] * vol[m];
+            }
+            let mut changed = false;
+            for _ in 0..RELAX_ITERATIONS {
+                let mut p = [0.0; MAX_MATERIALS];
+                let mut w = [0.0; MAX_MATERIALS];
+                let (mut sw, mut swp) = (0.0, 0.0);
+                for m in (0..nm).filter(|&m| f[m] > 0.0) {
+                    let (pm, c2) = eos_in_cell(&models[m], rho[m], e[m], (0.0, 0.0), floors[m]);
+                    let b = rho[m] * c2;
+                    if !(b > 0.0 && pm.is_finite()) {
+                        return; // a state the health check reports; nothing to linearise
+                    }
+                    p[m] = pm;
+                    w[m] = vol[m] / b;
+                    sw += w[m];
+                    swp += w[m] * pm;
+                }
+                let pc = swp / sw;
+                let mut scale: f64 = 1.0;
+                let mut spread: f64 = 0.0;
+                for m in (0..nm).filter(|&m| f[m] > 0.0) {
+                    let dv = w[m] * (p[m] - pc);
+                    spread = spread.max((p[m] - pc).abs());
+                    if dv.abs() > RELAX_STEP * vol[m] {
+                        scale = scale.min(RELAX_STEP * vol[m] / dv.abs());
+                    }
+                }
+                if spread <= 1e-9 * pc.abs().max(1e-300) {
+                    break;
+                }
+                for m in (0..nm).filter(|&m| f[m] > 0.0) {
+                    let dv = scale * w[m] * (p[m] - pc);
+                    vol[m] += dv;
+                    e[m] -= pc * dv / mass[m];
+                    rho[m] = mass[m] / vol[m];
+                }
+                changed = true;
+            }
+            if !changed {
+                return;
+            }
+            for m in (0..nm).filter(|&m| f[m] > 0.0) {
+                vfs[m].as_ref().unwrap().set(c, vol[m] / vc);
+                dens[m].as_ref().unwrap().set(c, rho[m]);
+                sies[m].as_ref().unwrap().set(c, e[m]);
+            }
         });
     });
 }
