@@ -22,6 +22,7 @@ pub fn update(
     sound_speed: &mut [f64],
 ) {
     let (rho_o, p_o, c_o) = (Out::new(density), Out::new(pressure), Out::new(sound_speed));
+    let floors: Vec<_> = models.iter().zip(mats).map(|(m, mf)| crate::materials::Floors::of(m, mf)).collect();
     for_planes(grid.irange(2), |k| {
         interior_plane(grid, k, |i, j, k| {
             let c = grid.c(i, j, k);
@@ -36,13 +37,7 @@ pub fn update(
                 if f <= 0.0 {
                     continue;
                 }
-                let (pm, c2) = eos_in_cell(
-                    &models[m],
-                    mf.density[c],
-                    mf.sie[c],
-                    mf.history(c),
-                    crate::materials::Floors::of(&models[m], mf).at(free),
-                );
+                let (pm, c2) = eos_in_cell(&models[m], mf.density[c], mf.sie[c], mf.history(c), floors[m].at(free));
                 rho += f * mf.density[c];
                 p += f * pm;
                 if f < crate::materials::VF_DUST {
