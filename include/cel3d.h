@@ -633,7 +633,9 @@ const char *cel_sim_last_error(const cel_sim *sim);
 // "exclusion_paid" (1: the projectile pays the work of squeezing target out of its volume;
 // 0, default: that work is reported as energy created), "pressure_relaxation" (1, default:
 // gases and Mie-Grueneisen materials sharing a cell relax to a common pressure after the
-// Lagrangian phase; 0: equal strain alone),
+// Lagrangian phase; 0: equal strain alone), "interface_compression" (1, default: the volume
+// leaving a mixed cell is shared by compressive Hyper-C face fractions, so an interface stays
+// about a cell wide; 0: van Leer face fractions),
 // "fill_samples" (sub-cell samples per axis for curved regions, 1-64, default 4),
 // "history_every" (cycles between history rows, >= 1, default 1).
 int32_t cel_sim_set_control(cel_sim *sim, const char *name, double value);

@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 7;
+pub const FORMAT_VERSION: u32 = 8;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -297,7 +297,8 @@ packed!(Controls {
     hourglass,
     contact_band,
     exclusion_paid,
-    pressure_relaxation
+    pressure_relaxation,
+    interface_compression
 });
 packed!(Geometry { diameter, length, nose, mass });
 packed!(State { centre, axis, velocity, omega });

@@ -68,6 +68,9 @@ pub struct Controls {
     /// Relax the pressures of the gases and Mie-Grueneisen materials sharing a cell after the
     /// Lagrangian phase (control `pressure_relaxation`, `pdv::relax_pressures`); default on.
     pub pressure_relaxation: bool,
+    /// Share the volume leaving a mixed cell by compressive (Hyper-C) face fractions instead of
+    /// van Leer ones (control `interface_compression`, `advec_cell::hyper_c`); default on.
+    pub interface_compression: bool,
 }
 
 impl Default for Controls {
@@ -85,6 +88,7 @@ impl Default for Controls {
             contact_band: crate::kernels::couple::DEFAULT_CONTACT_BAND,
             exclusion_paid: false,
             pressure_relaxation: true,
+            interface_compression: true,
         }
     }
 }
@@ -512,6 +516,7 @@ impl Solver {
                     &f.volume_flux[dir],
                     carried,
                     &f.pre_volume,
+                    self.controls.interface_compression,
                     &mut f.mat_flux,
                     &mut f.mass_flux,
                 );

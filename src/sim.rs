@@ -519,7 +519,11 @@ impl Simulation {
                 }
                 c.hourglass = value;
             }
-            "kinetic_energy_fix" | "cfl_unchecked" | "exclusion_paid" | "pressure_relaxation" => {
+            "kinetic_energy_fix"
+            | "cfl_unchecked"
+            | "exclusion_paid"
+            | "pressure_relaxation"
+            | "interface_compression" => {
                 if value != 0.0 && value != 1.0 {
                     return Err(CelError::arg("value", format!("{name} must be 0 or 1, got {value}")));
                 }
@@ -527,6 +531,7 @@ impl Simulation {
                     "cfl_unchecked" => c.cfl_unchecked = value == 1.0,
                     "exclusion_paid" => c.exclusion_paid = value == 1.0,
                     "pressure_relaxation" => c.pressure_relaxation = value == 1.0,
+                    "interface_compression" => c.interface_compression = value == 1.0,
                     _ => c.kinetic_energy_fix = value == 1.0,
                 }
             }
@@ -562,7 +567,7 @@ impl Simulation {
                     name,
                     "cfl, cfl_unchecked, dt_growth, dt_initial_fraction, dt_min_fraction, dt_max, \
                      viscosity_quadratic, viscosity_linear, hourglass, kinetic_energy_fix, contact_band, exclusion_paid, \
-                     pressure_relaxation, fill_samples, history_every",
+                     pressure_relaxation, interface_compression, fill_samples, history_every",
                 ));
             }
         }
@@ -883,18 +888,46 @@ impl Simulation {
         let multi = self.materials.len() > 1;
         let nc = grid.cell_len();
         let mut covered = vec![0.0f64; nc];
+        // Mass and momentum per unit volume each cell receives from the regions, kept for the
+        // cells of the whole domain that this box holds, its ghosts across internal faces
+        // included (the fill is geometric, so a neighbouring rank computes the same numbers),
+        // so that the node velocities below are the same for any decomposition.
+        let mut mass_density = vec![0.0f64; nc];
+        let mut momentum_density: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0f64; nc]);
+        let dims = grid.cdim();
+        let in_domain = |i: usize, j: usize, k: usize| {
+            [i, j, k].iter().enumerate().all(|(d, &x)| {
+                let g = x as isize - GHOST as isize + grid.offset[d] as isize;
+                g >= 0 && (g as usize) < grid.global_cells[d]
+            })
+        };
+        let interior = |i: usize, j: usize, k: usize| {
+            grid.irange(0).contains(&i) && grid.irange(1).contains(&j) && grid.irange(2).contains(&k)
+        };
         for r in &self.regions {
             let mat = &self.materials[r.material];
             let sie = match r.thermo {
                 Thermo::Sie(e) => e,
                 Thermo::Pressure(p) => sie_from_pressure(&mat.model, r.density, p)?,
             };
-            for k in grid.irange(2) {
-                for j in grid.irange(1) {
-                    for i in grid.irange(0) {
+            let rho_r = if mat.is_void() { 0.0 } else { r.density };
+            for k in 0..dims[2] {
+                for j in 0..dims[1] {
+                    for i in 0..dims[0] {
+                        if !in_domain(i, j, k) {
+                            continue;
+                        }
                         let c = grid.c(i, j, k);
                         let phi = r.shape.fraction(grid, i, j, k, self.fill_samples);
                         if phi <= 0.0 {
+                            continue;
+                        }
+                        // what the cell held keeps 1 - phi of its volume (as its materials below)
+                        mass_density[c] = mass_density[c] * (1.0 - phi) + phi * rho_r;
+                        for d in 0..3 {
+                            momentum_density[d][c] = momentum_density[d][c] * (1.0 - phi) + phi * rho_r * r.velocity[d];
+                        }
+                        if !interior(i, j, k) {
                             continue;
                         }
                         for (m, mf) in f.mats.iter_mut().enumerate() {
@@ -916,7 +949,7 @@ impl Simulation {
                     }
                 }
             }
-            // node velocities inside the shape
+            // the velocity of a node no mass touches: the last region's that holds the node
             let points = !matches!(r.shape, Shape::Fractions(_));
             for k in grid.nrange(2) {
                 for j in grid.nrange(1) {
@@ -948,6 +981,40 @@ impl Simulation {
                             for d in 0..3 {
                                 f.velocity0[d][n] = r.velocity[d];
                             }
+                        }
+                    }
+                }
+            }
+        }
+        // Node velocities: the momentum the regions gave the eight cells around a node over
+        // their mass (cells of the domain only), so each region's material starts with its
+        // mass times its velocity; taking the velocity of the region that holds the node point
+        // left the nodes just outside a curved surface at rest, and a Taylor bar started with
+        // 7.7% less momentum than its mass times its speed.
+        for k in grid.nrange(2) {
+            for j in grid.nrange(1) {
+                for i in grid.nrange(0) {
+                    let (mut mass, mut mom) = (0.0, [0.0; 3]);
+                    for dk in 0..2 {
+                        for dj in 0..2 {
+                            for di in 0..2 {
+                                let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
+                                if !in_domain(ci, cj, ck) {
+                                    continue;
+                                }
+                                let c = grid.c(ci, cj, ck);
+                                let v = grid.volume(ci, cj, ck);
+                                mass += v * mass_density[c];
+                                for d in 0..3 {
+                                    mom[d] += v * momentum_density[d][c];
+                                }
+                            }
+                        }
+                    }
+                    if mass > 0.0 {
+                        let n = grid.n(i, j, k);
+                        for d in 0..3 {
+                            f.velocity0[d][n] = mom[d] / mass;
                         }
                     }
                 }

@@ -75,10 +75,11 @@ fn gas_ball_expanding_into_void() {
     // the gas has expanded: some cells outside the initial ball now hold gas
     let f = field(&s, "volume_fraction/gas");
     assert!(f.iter().filter(|&&v| v > 0.0).count() > 24 * 24 * 24 / 8);
+    // a cell with no gas at all has no pressure (a void fraction that reads 1.0 may still hold
+    // a gas trace of 1e-17, whose share of the pressure is its own)
     let p = field(&s, "pressure");
-    let fv = field(&s, "volume_fraction/vacuum");
     for c in 0..p.len() {
-        if fv[c] == 1.0 {
+        if f[c] == 0.0 {
             assert_eq!(p[c], 0.0, "pure void cell with pressure");
         }
     }

@@ -148,7 +148,7 @@ fn taylor_bar_interior_stays_solid() {
 }
 
 #[test]
-#[ignore = "known gap (issue 3), 1,600 s: at 0.4 mm cells the 42CrMo4 bar ends at L = 27.04 mm (reference 26.52, +2.0%, met) with a foot of 10.56 mm (11.15, -5.3%, outside 5%)"]
+#[ignore = "long validation run (1,130 s on one thread): issue 3's acceptance at 0.4 mm cells, met since 2026-12-17 (L = 26.46 mm against 26.52, -0.2%; foot 10.95 mm against 11.15, -1.8%)"]
 fn taylor_bar_42crmo4_final_shape() {
     let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4.toml", 2, |s| s);
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
@@ -382,25 +382,17 @@ fn hard_cases_run_to_completion() {
 /// along the space diagonal (100 m/s per axis) through void for 20 cell widths (11.55 per axis),
 /// 28^3 cells of 1 mm. Asserted: the steel mass to 1e-12 relative (the remap conserves it
 /// exactly up to round-off) and the volume-fraction centroid within 0.1 cell of the exact
-/// displacement on each axis. Reported (docs/VALIDATION.md): the share of the mass in cells with
-/// a steel fraction below 0.5 (target <= 15%).
+/// displacement on each axis; the share of the mass in cells with a steel fraction below 0.5 at
+/// most the issue's 15%. For scale: the exact cube, which ends with its faces 0.547 of the way
+/// through a cell, has 13.81% of its mass in such cells (its trailing layers hold 0.453), so
+/// 15% leaves about one tenth of a cell of smearing per face. With the van Leer face fractions
+/// instead of the compressive ones (control `interface_compression` 0) it is 36%.
 #[test]
 fn steel_cube_translates_diagonally_through_void() {
     use cel3d::regions::Shape;
-    use cel3d::sim::{Region, Thermo};
     let (n, h, u) = (28, 1.0e-3, 100.0);
-    let (mut s, _, steel) = void_and_steel([n, n, n], h, [0.0; 3]);
-    s.threads = 2;
     let (lo, edge) = (3.0 * h, 10.0 * h);
-    s.add_region(Region {
-        material: steel,
-        shape: Shape::Box { lo: [lo; 3], hi: [lo + edge; 3] },
-        density: 7860.0,
-        thermo: Thermo::Sie(0.0),
-        velocity: [u; 3],
-    })
-    .unwrap();
-    s.initialize().unwrap();
+    let mut s = steel_in_void(n, h, Shape::Box { lo: [lo; 3], hi: [lo + edge; 3] }, u);
     let m0 = s.running("t").unwrap().initial.mass;
     let travel = 20.0 * h / 3f64.sqrt();
     let t_end = travel / u;
@@ -409,25 +401,9 @@ fn steel_cube_translates_diagonally_through_void() {
     let m1 = sol.totals().mass;
     let vf = field(&s, "volume_fraction/steel");
     let rho = field(&s, "material_density/steel");
-    let (mut centre, mut sv, mut low, mut tot) = ([0.0; 3], 0.0, 0.0, 0.0);
-    for k in 0..n {
-        for j in 0..n {
-            for i in 0..n {
-                let c = i + n * (j + n * k);
-                for (d, idx) in [i, j, k].into_iter().enumerate() {
-                    centre[d] += vf[c] * (idx as f64 + 0.5) * h;
-                }
-                sv += vf[c];
-                let m = vf[c] * rho[c];
-                tot += m;
-                if vf[c] < 0.5 {
-                    low += m;
-                }
-            }
-        }
-    }
+    let (centre, low) = centroid_and_mass_below_half(&vf, &rho, n, h);
     let exact = lo + 0.5 * edge + travel;
-    let err: Vec<f64> = centre.iter().map(|c| (c / sv - exact) / h).collect();
+    let err: Vec<f64> = centre.iter().map(|c| (c - exact) / h).collect();
     println!(
         "cube: {} cycles, mass error {:.2e}, centroid error ({:.2e}, {:.2e}, {:.2e}) cells, mass in cells with fraction < 0.5: {:.1}%",
         sol.cycle,
@@ -435,7 +411,120 @@ fn steel_cube_translates_diagonally_through_void() {
         err[0],
         err[1],
         err[2],
-        100.0 * low / tot
+        100.0 * low
+    );
+    assert!(rel(m1, m0).abs() <= 1e-12, "mass");
+    assert!(err.iter().all(|e| e.abs() <= 0.1), "centroid {err:?}");
+    assert!(100.0 * low <= 15.0, "interface width: {:.1}% of the mass below 0.5", 100.0 * low);
+}
+
+/// An initialised n^3 grid of void, cells of width h, with rebar steel (7860 kg/m^3) in `shape`
+/// moving at u along each axis; two threads.
+fn steel_in_void(n: usize, h: f64, shape: cel3d::regions::Shape, u: f64) -> cel3d::sim::Simulation {
+    use cel3d::sim::{Region, Thermo};
+    let (mut s, _, steel) = void_and_steel([n, n, n], h, [0.0; 3]);
+    s.threads = 2;
+    s.add_region(Region { material: steel, shape, density: 7860.0, thermo: Thermo::Sie(0.0), velocity: [u; 3] })
+        .unwrap();
+    s.initialize().unwrap();
+    s
+}
+
+/// Volume-fraction centroid (m, per axis) of a material on an n^3 grid of cells of width h from
+/// the origin, and the share of its mass in cells where its fraction is below 0.5.
+fn centroid_and_mass_below_half(vf: &[f64], rho: &[f64], n: usize, h: f64) -> ([f64; 3], f64) {
+    let (mut centre, mut volume, mut low, mut mass) = ([0.0; 3], 0.0, 0.0, 0.0);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let c = i + n * (j + n * k);
+                for (d, idx) in [i, j, k].into_iter().enumerate() {
+                    centre[d] += vf[c] * (idx as f64 + 0.5) * h;
+                }
+                volume += vf[c];
+                let m = vf[c] * rho[c];
+                mass += m;
+                if vf[c] < 0.5 {
+                    low += m;
+                }
+            }
+        }
+    }
+    (centre.map(|c| c / volume), low / mass)
+}
+
+/// The oblique-interface companion of the cube: a rebar-steel sphere of radius 5 cells moving
+/// along the space diagonal through void for 20 cell widths (100 m/s per axis), 28^3 cells of
+/// 1 mm. A compressive interface scheme can wrinkle or square off an interface that is not
+/// aligned with the grid; this measures it. Asserted: the steel mass to 1e-12 relative and the
+/// centroid within 0.1 cell (as for the cube), and the initial momentum equal to the mass times
+/// the velocity to 1e-12 (exact up to round-off: void has no mass). Reported: the L1 shape
+/// error, the sum over cells of |f - f_exact| over the sphere's volume in cells, against the
+/// exact fractions of the sphere at its final place (8^3 samples per cell), and the share of
+/// the mass in cells below 0.5
+/// (the exact sphere's figure printed beside it).
+#[test]
+fn steel_sphere_translates_diagonally_through_void() {
+    use cel3d::regions::Shape;
+    let (n, h, u, r) = (28, 1.0e-3, 100.0, 5.0e-3);
+    let c0 = 8.5 * h;
+    let mut s = steel_in_void(n, h, Shape::Sphere { centre: [c0; 3], radius: r }, u);
+    let m0 = s.running("t").unwrap().initial.mass;
+    // the nodes take the momentum of the cells around them over their mass: the sphere starts
+    // with its mass times its velocity (before, the nodes outside the curved surface started at
+    // rest and it had 12% less)
+    let p0 = s.running("t").unwrap().initial.momentum;
+    assert!(p0.iter().all(|p| rel(*p, m0 * u).abs() <= 1e-12), "initial momentum {p0:?} vs {}", m0 * u);
+    let travel = 20.0 * h / 3f64.sqrt();
+    s.advance_to(travel / u, |_, _| true).unwrap();
+    let sol = s.running("t").unwrap();
+    let m1 = sol.totals().mass;
+    let vf = field(&s, "volume_fraction/steel");
+    let rho = field(&s, "material_density/steel");
+    let c1 = c0 + travel;
+    let samples = 8;
+    let exact_fraction = |i: usize, j: usize, k: usize| {
+        let mut inside = 0;
+        for a in 0..samples {
+            for b in 0..samples {
+                for c in 0..samples {
+                    let p = [i, j, k]
+                        .iter()
+                        .zip([a, b, c])
+                        .map(|(&ix, s)| (ix as f64 + (s as f64 + 0.5) / samples as f64) * h - c1)
+                        .fold(0.0, |acc, d| acc + d * d);
+                    inside += usize::from(p <= r * r);
+                }
+            }
+        }
+        inside as f64 / (samples * samples * samples) as f64
+    };
+    let (centre, low) = centroid_and_mass_below_half(&vf, &rho, n, h);
+    let (mut l1, mut ve, mut low_exact) = (0.0, 0.0, 0.0);
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let fe = exact_fraction(i, j, k);
+                l1 += (vf[i + n * (j + n * k)] - fe).abs();
+                ve += fe;
+                if fe < 0.5 {
+                    low_exact += fe;
+                }
+            }
+        }
+    }
+    let err: Vec<f64> = centre.iter().map(|c| (c - c1) / h).collect();
+    println!(
+        "sphere: {} cycles, mass error {:.2e}, centroid error ({:.2e}, {:.2e}, {:.2e}) cells, L1 shape error {:.3}, \
+         mass in cells with fraction < 0.5: {:.1}% (exact sphere {:.1}%)",
+        sol.cycle,
+        rel(m1, m0),
+        err[0],
+        err[1],
+        err[2],
+        l1 / ve,
+        100.0 * low,
+        100.0 * low_exact / ve
     );
     assert!(rel(m1, m0).abs() <= 1e-12, "mass");
     assert!(err.iter().all(|e| e.abs() <= 0.1), "centroid {err:?}");

@@ -23,6 +23,28 @@ pub fn van_leer(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
     }
 }
 
+/// Compressive (downwind-biased, bounded) face value of a volume fraction: Leonard's
+/// normalised-variable form of the Hyper-C limiter. With `f_up`, `f_donor`, `f_acceptor` the
+/// fractions upwind of the donor, in the donor and in the acceptor, and phi = (f_donor - f_up) /
+/// (f_acceptor - f_up): where the profile is monotone (0 < phi < 1) the face takes
+/// min(phi / sigma, 1) of the way from `f_up` to `f_acceptor`, the most downwind value that keeps
+/// the donor between its neighbours after a step of Courant number `sigma`; elsewhere (extrema,
+/// flat profiles) the donor's own fraction. An interface crossing the grid then stays one or two
+/// cells wide instead of spreading like the van Leer reconstruction.
+#[inline(always)]
+pub fn hyper_c(f_up: f64, f_donor: f64, f_acceptor: f64, sigma: f64) -> f64 {
+    let span = f_acceptor - f_up;
+    if span.abs() <= 1e-12 {
+        return f_donor;
+    }
+    let phi = (f_donor - f_up) / span;
+    if !(phi > 0.0 && phi < 1.0) {
+        return f_donor;
+    }
+    let phi_face = if sigma > phi { phi / sigma } else { 1.0 };
+    f_up + phi_face * span
+}
+
 /// Shares `take` among the materials of `grp` in proportion to `weight`, none more than its
 /// `cap`; what a capped material cannot take goes to the others by remaining capacity.
 #[inline(always)]
@@ -102,6 +124,7 @@ pub fn fluxes(
     vol_flux: &[f64],
     carried: &[f64],
     pre: &[f64],
+    compress: bool,
     mat_flux: &mut [MaterialFlux],
     mass_flux: &mut [f64],
 ) {
@@ -152,8 +175,12 @@ pub fn fluxes(
                             continue;
                         }
                         let f = &mats[m].vf;
-                        let lim = van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma);
-                        weight[m] = (f[donor] + lim).clamp(0.0, 1.0).min(f[donor] * 1e6);
+                        let face = if compress {
+                            hyper_c(f[upwind], f[donor], f[downwind], sigma)
+                        } else {
+                            f[donor] + van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma)
+                        };
+                        weight[m] = face.clamp(0.0, 1.0).min(f[donor] * 1e6);
                         cap[m] = f[donor] * pre[donor] * part;
                     }
                     let mut left = flux.abs();
@@ -361,6 +388,35 @@ pub fn update(
 mod tests {
     use super::*;
     use crate::mesh::{Axis, GHOST};
+
+    /// The compressive face fraction: a sharp step sends the acceptor's value through the face
+    /// (donor-acceptor), a smooth monotone profile gives min(phi / sigma, 1) of the way from the
+    /// upwind to the acceptor value, an extremum or a flat profile the donor's own; and after a
+    /// step of Courant number sigma the donor stays between its neighbours (the bound the
+    /// limiter is built on) for every donor value and Courant number tried.
+    #[test]
+    fn hyper_c_is_downwind_at_a_step_and_bounded() {
+        assert_eq!(hyper_c(1.0, 0.5, 0.0, 0.3), 0.0);
+        assert_eq!(hyper_c(0.0, 0.5, 1.0, 0.3), 1.0);
+        assert!((hyper_c(0.0, 0.2, 1.0, 0.5) - 0.4).abs() < 1e-15);
+        assert_eq!(hyper_c(0.0, 0.7, 0.2, 0.3), 0.7);
+        assert_eq!(hyper_c(0.4, 0.4, 0.4, 0.3), 0.4);
+        for &(fu, fa) in &[(0.0, 1.0), (1.0, 0.0), (0.2, 0.9)] {
+            for step in 1..20 {
+                let fd = fu + (fa - fu) * step as f64 / 20.0;
+                for &sigma in &[0.05, 0.3, 0.7, 1.0] {
+                    // 1D update of the donor with the upwind value flowing in (the worst
+                    // case of the normalised-variable bound): it gains sigma f_u and loses
+                    // sigma times the face value
+                    let face = hyper_c(fu, fd, fa, sigma);
+                    let (lo, hi) = (fu.min(fa), fu.max(fa));
+                    assert!((lo..=hi).contains(&face), "face {face} outside [{lo}, {hi}]");
+                    let new = fd + sigma * (fu - face);
+                    assert!(new >= lo - 1e-15 && new <= hi + 1e-15, "donor {fd} -> {new} at sigma {sigma}");
+                }
+            }
+        }
+    }
 
     /// A material that leaves a cell through one face except for a mass at the round-off of
     /// that balance is flushed to the void (no density, energy or history made of noise), and
