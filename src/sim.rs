@@ -894,13 +894,9 @@ impl Simulation {
         // so that the node velocities below are the same for any decomposition.
         let mut mass_density = vec![0.0f64; nc];
         let mut momentum_density: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0f64; nc]);
-        let dims = grid.cdim();
-        let in_domain = |i: usize, j: usize, k: usize| {
-            [i, j, k].iter().enumerate().all(|(d, &x)| {
-                let g = x as isize - GHOST as isize + grid.offset[d] as isize;
-                g >= 0 && (g as usize) < grid.global_cells[d]
-            })
-        };
+        let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+        let in_domain =
+            |i: usize, j: usize, k: usize| inside[0].contains(&i) && inside[1].contains(&j) && inside[2].contains(&k);
         let interior = |i: usize, j: usize, k: usize| {
             grid.irange(0).contains(&i) && grid.irange(1).contains(&j) && grid.irange(2).contains(&k)
         };
@@ -911,12 +907,9 @@ impl Simulation {
                 Thermo::Pressure(p) => sie_from_pressure(&mat.model, r.density, p)?,
             };
             let rho_r = if mat.is_void() { 0.0 } else { r.density };
-            for k in 0..dims[2] {
-                for j in 0..dims[1] {
-                    for i in 0..dims[0] {
-                        if !in_domain(i, j, k) {
-                            continue;
-                        }
+            for k in inside[2].clone() {
+                for j in inside[1].clone() {
+                    for i in inside[0].clone() {
                         let c = grid.c(i, j, k);
                         let phi = r.shape.fraction(grid, i, j, k, self.fill_samples);
                         if phi <= 0.0 {
