@@ -4,9 +4,10 @@ the Forrestal-equation reference (S = 82.6 fc^-0.544) and the depths the target 
 (the same equation with the cavity-expansion resistance R of `cel3d cavity-expansion`), and the
 filtered deceleration histories against the Forrestal tunnel force.
 
-Usage: python3 tools/plot_forrestal.py RUN_DIR R_PA [OUT_DIR]
+Usage: python3 tools/plot_forrestal.py RUN_DIR R_PA [OUT_DIR [LABEL]]
   RUN_DIR holds v139.3/ ... v378.6/ (summary.json, history.csv) as tools/forrestal.sh writes them;
-  R_PA: the model's static resistance in Pa (169.7e6 for hjc-23mpa, docs/VALIDATION.md).
+  R_PA: the model's static resistance in Pa (169.7e6 for hjc-23mpa, docs/VALIDATION.md);
+  LABEL: the legend of the simulated points (default "cel3d (16 mm cells, quarter model)").
 Needs matplotlib (pip install matplotlib)."""
 import csv, json, math, os, sys
 
@@ -30,6 +31,7 @@ def forrestal(r, vs):
 def main():
     run, r_model = sys.argv[1], float(sys.argv[2])
     out = sys.argv[3] if len(sys.argv) > 3 else "docs/img"
+    label = sys.argv[4] if len(sys.argv) > 4 else "cel3d (16 mm cells, quarter model)"
     os.makedirs(out, exist_ok=True)
     vs = [120 + 2 * i for i in range(140)]
     sim = []
@@ -40,7 +42,7 @@ def main():
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.plot(vs, [forrestal(S * FC, v) for v in vs], "k-", label=f"Forrestal equation, S = {S:.1f} (reference)")
     ax.plot(vs, [forrestal(r_model, v) for v in vs], "k--", label=f"Forrestal equation with the model's R = {r_model / FC:.2f} fc")
-    ax.plot([v for v, _ in sim], [d for _, d in sim], "ro", label="cel3d (16 mm cells, quarter model)")
+    ax.plot([v for v, _ in sim], [d for _, d in sim], "ro", label=label)
     ax.set_xlabel("striking velocity (m/s)")
     ax.set_ylabel("depth of penetration (m)")
     ax.set_title("13 kg CRH-3 ogive into hjc-23mpa (Forrestal 2003 / seed section 4)")
