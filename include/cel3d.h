@@ -275,7 +275,12 @@ int32_t cel_grid_set_graded(cel_sim *sim, int32_t axis, const double *segments, 
 
 // Sets the boundary of one face: `axis` 0-2, `side` 0 = low, 1 = high, `kind` "symmetry"
 // (mirror plane), "wall" (rigid, no penetration, free slip: numerically the same mirror) or
-// "outflow" (transmitting). Default: symmetry on every face.
+// "outflow" (transmitting: zero-gradient ghost cells) or "non_reflecting" (absorbing, for
+// solid targets: the face's nodes feel the material inside plus a dashpot traction of
+// density times longitudinal wave speed times the normal velocity, and density times shear
+// wave speed times the tangential velocity, so waves at normal incidence leave without
+// reflection and the face never adds energy; material crosses it as through "outflow").
+// Default: symmetry on every face.
 int32_t cel_boundary_set(cel_sim *sim, int32_t axis, int32_t side, const char *kind);
 
 // Declares an ideal gas `p = (gamma - 1) rho e`; its id goes to `*id`. Names are 1-64

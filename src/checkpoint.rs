@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 8;
+pub const FORMAT_VERSION: u32 = 9;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -387,7 +387,7 @@ packed!(HistoryRow { time, cycle, dt, mass, kinetic_energy, internal_energy, tot
 packed!(BarRow { max_displacement, particles, mass });
 packed!(OutputRecord { time, cycle, file, particles });
 
-tagged!(BoundaryKind, "boundary" { 0 => BoundaryKind::Symmetry, 1 => BoundaryKind::Outflow });
+tagged!(BoundaryKind, "boundary" { 0 => BoundaryKind::Symmetry, 1 => BoundaryKind::Outflow, 2 => BoundaryKind::NonReflecting });
 tagged!(crate::projectile::Status, "projectile status" {
     0 => crate::projectile::Status::Flying,
     1 => crate::projectile::Status::Stopped,
@@ -499,6 +499,7 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     s.sie_floor.pack(&mut w);
     // this rank's exact accumulator (its limbs), so a restart continues the sum exactly
     (s.energy_unbalanced.limbs(), s.energy_unbalanced.nonfinite()).pack(&mut w);
+    (s.energy_absorbed.limbs(), s.energy_absorbed.nonfinite()).pack(&mut w);
     // fields
     s.fields.mats.len().pack(&mut w);
     for mf in &s.fields.mats {
@@ -603,6 +604,7 @@ struct Snapshot {
     timers: [f64; crate::driver::KERNELS.len()],
     sie_floor: Vec<f64>,
     energy_unbalanced: crate::exact::ExactSum,
+    energy_absorbed: crate::exact::ExactSum,
     mats: Vec<MaterialState>,
     velocity0: [Vec<f64>; 3],
     velocity1: [Vec<f64>; 3],
@@ -638,6 +640,7 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Snapshot> {
     let timers = Pack::unpack(r)?;
     let sie_floor: Vec<f64> = Pack::unpack(r)?;
     let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
+    let (limbs_absorbed, nonfinite_absorbed): (Vec<i64>, f64) = Pack::unpack(r)?;
     if limbs.len() != crate::exact::BINS + 1 {
         return Err(corrupt(format!("{} limbs in the energy accumulator", limbs.len())));
     }
@@ -660,6 +663,7 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Snapshot> {
         timers,
         sie_floor,
         energy_unbalanced: crate::exact::ExactSum::from_limbs(&limbs, nonfinite),
+        energy_absorbed: crate::exact::ExactSum::from_limbs(&limbs_absorbed, nonfinite_absorbed),
         mats,
         velocity0: Pack::unpack(r)?,
         velocity1: Pack::unpack(r)?,
@@ -819,6 +823,7 @@ pub fn decode(
         }
         load_clock(solver, &clock);
         solver.energy_unbalanced = clock.energy_unbalanced.clone();
+        solver.energy_absorbed = clock.energy_absorbed.clone();
         Ok(())
     })?;
     (sim.history, sim.outputs, sim.wall_seconds) = (clock.history, clock.outputs, clock.wall_seconds);
@@ -909,6 +914,7 @@ fn read_redistributed(
         let (cell_dims, node_dims) = (g.cdim(), g.ndim());
         let new_offset = g.offset;
         let mut energy = crate::exact::ExactSum::new();
+        let mut absorbed = crate::exact::ExactSum::new();
         let mut particles: Vec<f64> = Vec::new();
         let new_faces = solver.owned_faces();
         let new_region = solver.box_regions().get(solver.edges.comm.rank()).copied();
@@ -967,6 +973,7 @@ fn read_redistributed(
                 }
             }
             energy.merge(&snap.energy_unbalanced);
+            absorbed.merge(&snap.energy_absorbed);
             if let Some(st) = &snap.rebar {
                 let fixed = &carried.as_ref().ok_or_else(|| corrupt("rebar state without bars".into()))?.0;
                 check_rebar(st, fixed)?;
@@ -1014,6 +1021,7 @@ fn read_redistributed(
         }
         // the exact accumulator's sum over the ranks: on this rank 0, nothing on the others
         solver.energy_unbalanced = if solver.edges.comm.is_root() { energy } else { crate::exact::ExactSum::new() };
+        solver.energy_absorbed = if solver.edges.comm.is_root() { absorbed } else { crate::exact::ExactSum::new() };
         if projectile.is_some() != solver.projectile.is_some() {
             return Err(corrupt("projectile state does not match the declaration".into()));
         }

@@ -142,6 +142,9 @@ pub struct Solver {
     /// for it, minus the loss returned to dust-only cells. With closed boundaries, total energy
     /// minus this is conserved to round-off.
     pub energy_unbalanced: crate::exact::ExactSum,
+    /// Energy the `non_reflecting` faces' dashpots took out of the domain (J, summed over the
+    /// run, this rank's nodes; `accelerate::absorbed_work`): zero without such faces.
+    pub energy_absorbed: crate::exact::ExactSum,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
     /// The rebar particles, if the scene has bars.
@@ -426,7 +429,21 @@ impl Solver {
                 &mut f.velocity1,
                 bc,
                 cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
+                &accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear },
             );
+            if bc.iter().flatten().any(|&k| k == halo::BoundaryKind::NonReflecting) {
+                let imp = accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear };
+                accelerate::absorbed_work(
+                    g,
+                    dt,
+                    &f.density,
+                    &imp,
+                    bc,
+                    &f.velocity0,
+                    &f.velocity1,
+                    &mut self.energy_absorbed,
+                );
+            }
             for (d, a) in f.velocity1.iter_mut().enumerate() {
                 halo::refresh(g, a, NODE, halo::odd(d), edges);
             }
@@ -1034,6 +1051,14 @@ impl Solver {
     /// field `energy_unbalanced`; a collective call under MPI).
     pub fn energy_unbalanced_total(&self) -> f64 {
         let mut s = [self.energy_unbalanced.clone()];
+        self.edges.comm.sum_exact(&mut s);
+        s[0].value()
+    }
+
+    /// Energy the `non_reflecting` faces took out, J, over all ranks (see the field
+    /// `energy_absorbed`; a collective call under MPI).
+    pub fn energy_absorbed_total(&self) -> f64 {
+        let mut s = [self.energy_absorbed.clone()];
         self.edges.comm.sum_exact(&mut s);
         s[0].value()
     }

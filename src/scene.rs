@@ -371,8 +371,9 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
         for (side, v) in pair.iter().enumerate() {
             let name = v.as_ref().or(b.default.as_ref());
             if let Some(n) = name {
-                let kind = BoundaryKind::from_name(n)
-                    .ok_or_else(|| at("boundaries", format!("unknown kind '{n}' (symmetry, outflow)")))?;
+                let kind = BoundaryKind::from_name(n).ok_or_else(|| {
+                    at("boundaries", format!("unknown kind '{n}' (symmetry, outflow, non_reflecting)"))
+                })?;
                 sim.set_boundary(d, side, kind).map_err(ctx("boundaries".into()))?;
             }
         }

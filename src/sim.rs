@@ -856,6 +856,7 @@ impl Simulation {
             timers: [0.0; crate::driver::KERNELS.len()],
             sie_floor,
             energy_unbalanced: crate::exact::ExactSum::new(),
+            energy_absorbed: crate::exact::ExactSum::new(),
             projectile: None,
             rebar: None,
             eos_fresh: false,
@@ -1532,6 +1533,8 @@ impl Simulation {
             .zip(s.timers)
             .map(|(k, v)| (k.to_string(), serde_json::json!(if total_kernel > 0.0 { v / total_kernel } else { 0.0 })))
             .collect();
+        // what the non_reflecting faces took out belongs to the balance (zero without them)
+        let absorbed = s.energy_absorbed_total();
         let v = serde_json::json!({
             "version": crate::VERSION,
             "cells": cells,
@@ -1548,8 +1551,9 @@ impl Simulation {
             "mass_kg": t.mass,
             "total_energy_J": t.total_energy(),
             "mass_relative_error": rel(t.mass, s.initial.mass),
-            "energy_relative_error": rel(t.total_energy(), s.initial.total_energy()),
+            "energy_relative_error": rel(t.total_energy() + absorbed, s.initial.total_energy()),
             "energy_unbalanced_by_remap_J": s.energy_unbalanced_total(),
+            "energy_absorbed_by_boundaries_J": absorbed,
             "kernel_time_share": shares,
         });
         let mut v = v;

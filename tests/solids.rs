@@ -529,3 +529,75 @@ fn steel_sphere_translates_diagonally_through_void() {
     assert!(rel(m1, m0).abs() <= 1e-12, "mass");
     assert!(err.iter().all(|e| e.abs() <= 0.1), "centroid {err:?}");
 }
+
+/// The elastic-wave column of `scenes/verification/elastic_wave.toml` with its x faces of
+/// `kind` and the 20 mm slab moving along `axis` (0: longitudinal pulses; 1: shear pulses, with
+/// the y and z faces transmitting so that the transverse velocity is free), run to `t_end` in
+/// 40 samples. Returns the kinetic energy left at the end relative to the initial (kinetic)
+/// energy, the total energy left (the rest is the heat of the artificial viscosity at the
+/// pulses' sharp edges, which stays in the steel), the largest rise of the total energy (less
+/// the remap's reported unbalanced part) between samples, and the balance at the end with the
+/// energy the faces absorbed counted in, (E + absorbed - unbalanced - E0) / E0.
+fn pulse_energy_left(kind: &str, axis: usize, t_end: f64) -> (f64, f64, f64, f64) {
+    let (mut sim, _) = scene_sim("scenes/verification/elastic_wave.toml", 2, |s| {
+        let others = if axis == 0 { "symmetry" } else { "outflow" };
+        let bc = format!("[boundaries]\ndefault = \"{others}\"\nx_lo = \"{kind}\"\nx_hi = \"{kind}\"\n");
+        let v = if axis == 0 { "[1.0, 0.0, 0.0]" } else { "[0.0, 1.0, 0.0]" };
+        s.replace("velocity = [1.0, 0.0, 0.0]", &format!("velocity = {v}"))
+            .replace("[[materials]]", &format!("{bc}\n[[materials]]"))
+    });
+    let e0 = sim.running("t").unwrap().initial.total_energy();
+    let (mut last, mut rise, mut kinetic) = (e0, 0.0f64, 0.0);
+    for s in 1..=40 {
+        sim.advance_to(t_end * s as f64 / 40.0, |_, _| true).unwrap();
+        let run = sim.running("t").unwrap();
+        let t = run.totals();
+        let e = t.total_energy() - run.energy_unbalanced_total();
+        rise = rise.max((e - last) / e0);
+        last = e;
+        kinetic = t.kinetic_energy;
+    }
+    let absorbed = sim.running("t").unwrap().energy_absorbed_total();
+    (kinetic / e0, last / e0, rise, (last + absorbed - e0) / e0)
+}
+
+/// Non-reflecting faces (Lysmer and Kuhlemeyer's dashpot, `accelerate::absorbing_node`): the
+/// elastic pulses of the steel column leave through them. The continuum dashpot absorbs a
+/// plane wave at normal incidence exactly; on the grid, a reflection of amplitude r leaves r^2
+/// of the pulses' energy, and a wave trapped in the column holds half its energy as kinetic
+/// energy. The bound: kinetic energy left at most 1e-3 of the pulses' energy (r <= 3%, the
+/// few per cent a viscous boundary is accepted to reflect) at four times the moment the
+/// slower pulse's tail reaches the face (the slab's sharp edges ring behind the fronts at the
+/// lattice's slower group speed: the shear pulses, which have no artificial viscosity to damp
+/// that, leave 1.5e-3 at twice that time, 1.3e-4 at four times). Measured: 2e-6 and 1.3e-4; the
+/// outflow faces, run alongside on the longitudinal case, keep 47% (for solids they reflect).
+/// The dashpot never adds energy (it acts at the time-centred velocity). With the shear pulses no
+/// material crosses the x faces, so between samples the total may rise only by round-off
+/// (1e-12; measured 2e-16). With the longitudinal ones the remap carries material, and its
+/// energy, across the faces both ways: in a sample (1.9 us at 0.5 m/s) a face sweeps 0.2% of
+/// its cell, whose energy is below 1e-4 of the total once the pulses have gone, so the rise is
+/// bounded by 2e-7 (measured 1e-12). The balance with the absorbed energy counted in
+/// (`energy_absorbed_by_boundaries_J`) closes to the same bound: what it leaves out is that
+/// exchange across the faces (measured -4.9e-8 longitudinal, 1.3e-8 shear).
+#[test]
+fn non_reflecting_faces_absorb_longitudinal_and_shear_pulses() {
+    // longitudinal 5,893 m/s: the far pulse's tail reaches the face after (0.2 - 0.09) / 5893
+    // = 19 us; shear sqrt(G / rho) = 3,190 m/s: 34.5 us
+    for (axis, t_end) in [(0, 7.6e-5), (1, 1.4e-4)] {
+        let name = if axis == 0 { "longitudinal" } else { "shear" };
+        let (kinetic, left, rise, balance) = pulse_energy_left("non_reflecting", axis, t_end);
+        println!(
+            "{name} pulses, t = {:.0} us: non_reflecting faces leave kinetic {kinetic:.2e}, total {left:.4} (the \
+             viscosity's heat; largest rise {rise:.1e}); balance with the absorbed energy {balance:.1e}",
+            t_end * 1e6,
+        );
+        if axis == 0 {
+            let (kinetic_outflow, left_outflow, _, _) = pulse_energy_left("outflow", axis, t_end);
+            println!("{name} pulses with outflow faces: kinetic {kinetic_outflow:.3}, total {left_outflow:.4}");
+        }
+        assert!(kinetic < 1e-3, "kinetic energy left {kinetic}");
+        let bound = if axis == 0 { 2e-7 } else { 1e-12 };
+        assert!(rise < bound, "energy rose by {rise}");
+        assert!(balance.abs() < 2e-7, "balance with the absorbed energy {balance}");
+    }
+}

@@ -549,6 +549,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     let s = sim.running("run")?;
     let pool = sim.pool.as_ref().unwrap();
     let t = pool.install(|| s.totals());
+    let absorbed = s.energy_absorbed_total();
     if !root {
         return Ok(());
     }
@@ -560,7 +561,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
         sim.wall_seconds,
         ncell as f64 * s.cycle as f64 / sim.wall_seconds.max(1e-12),
         rel(t.mass, s.initial.mass),
-        rel(t.total_energy(), s.initial.total_energy()),
+        rel(t.total_energy() + absorbed, s.initial.total_energy()),
         dir.display()
     );
     if let Some(pc) = &s.projectile {

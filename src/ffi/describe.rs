@@ -76,7 +76,12 @@ pub unsafe extern "C" fn cel_grid_set_graded(sim: *mut cel_sim, axis: i32, segme
 
 /// Sets the boundary of one face: `axis` 0-2, `side` 0 = low, 1 = high, `kind` "symmetry"
 /// (mirror plane), "wall" (rigid, no penetration, free slip: numerically the same mirror) or
-/// "outflow" (transmitting). Default: symmetry on every face.
+/// "outflow" (transmitting: zero-gradient ghost cells) or "non_reflecting" (absorbing, for
+/// solid targets: the face's nodes feel the material inside plus a dashpot traction of
+/// density times longitudinal wave speed times the normal velocity, and density times shear
+/// wave speed times the tangential velocity, so waves at normal incidence leave without
+/// reflection and the face never adds energy; material crosses it as through "outflow").
+/// Default: symmetry on every face.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn cel_boundary_set(sim: *mut cel_sim, axis: i32, side: i32, kind: *const c_char) -> i32 {
     guard("cel_boundary_set", sim, |s| {
@@ -85,8 +90,8 @@ pub unsafe extern "C" fn cel_boundary_set(sim: *mut cel_sim, axis: i32, side: i3
             return Err(CelError::arg("side", format!("must be 0 (low) or 1 (high), got {side}")));
         }
         let k = arg_str("kind", kind)?;
-        let kind =
-            BoundaryKind::from_name(k).ok_or_else(|| CelError::unknown("boundary kind (symmetry, outflow)", k))?;
+        let kind = BoundaryKind::from_name(k)
+            .ok_or_else(|| CelError::unknown("boundary kind (symmetry, outflow, non_reflecting)", k))?;
         s.set_boundary(d, side as usize, kind)?;
         Ok(CEL_OK)
     })

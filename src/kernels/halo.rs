@@ -1,7 +1,8 @@
 //! Ghost-layer refresh at the physical boundaries (the serial stand-in for the MPI halo
-//! exchange): `symmetry` mirrors (odd parity for the normal vector component), `outflow` copies
-//! the boundary value outwards (zero gradient). The driver declares which fields each kernel
-//! needs refreshed.
+//! exchange): `symmetry` mirrors (odd parity for the normal vector component), `outflow` and
+//! `non_reflecting` copy the boundary value outwards (zero gradient; a `non_reflecting` face's
+//! ghost cells then feed only the remap: `accelerate` replaces their forces by a dashpot). The
+//! driver declares which fields each kernel needs refreshed.
 
 use crate::mesh::{GHOST, Grid};
 use crate::par::{Out, for_planes};
@@ -13,6 +14,11 @@ pub enum BoundaryKind {
     Symmetry,
     /// Transmitting (zero-gradient) boundary.
     Outflow,
+    /// Absorbing boundary for solids and fluids (Lysmer and Kuhlemeyer's viscous boundary): the
+    /// face's nodes feel only the material inside plus a dashpot traction -rho c_p u_n normal
+    /// and -rho c_s u_t tangential to the face, so a wave reaching it at normal incidence leaves
+    /// and the face can only take energy out. Material crosses it like `outflow`.
+    NonReflecting,
 }
 
 impl BoundaryKind {
@@ -21,6 +27,7 @@ impl BoundaryKind {
         match s {
             "symmetry" | "reflect" | "wall" => Some(BoundaryKind::Symmetry),
             "outflow" | "transmit" => Some(BoundaryKind::Outflow),
+            "non_reflecting" | "absorbing" => Some(BoundaryKind::NonReflecting),
             _ => None,
         }
     }
@@ -29,6 +36,7 @@ impl BoundaryKind {
         match self {
             BoundaryKind::Symmetry => "symmetry",
             BoundaryKind::Outflow => "outflow",
+            BoundaryKind::NonReflecting => "non_reflecting",
         }
     }
 }
@@ -174,12 +182,12 @@ fn fill_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Bou
                 let (dst, src) = match (loc[ax], side, kind) {
                     (Loc::Cell, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + s),
                     (Loc::Cell, _, BoundaryKind::Symmetry) => (g + n + s, g + n - 1 - s),
-                    (Loc::Cell, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
-                    (Loc::Cell, _, BoundaryKind::Outflow) => (g + n + s, g + n - 1),
+                    (Loc::Cell, 0, BoundaryKind::Outflow | BoundaryKind::NonReflecting) => (g - 1 - s, g),
+                    (Loc::Cell, _, BoundaryKind::Outflow | BoundaryKind::NonReflecting) => (g + n + s, g + n - 1),
                     (Loc::Node, 0, BoundaryKind::Symmetry) => (g - 1 - s, g + 1 + s),
                     (Loc::Node, _, BoundaryKind::Symmetry) => (g + n + 1 + s, g + n - 1 - s),
-                    (Loc::Node, 0, BoundaryKind::Outflow) => (g - 1 - s, g),
-                    (Loc::Node, _, BoundaryKind::Outflow) => (g + n + 1 + s, g + n),
+                    (Loc::Node, 0, BoundaryKind::Outflow | BoundaryKind::NonReflecting) => (g - 1 - s, g),
+                    (Loc::Node, _, BoundaryKind::Outflow | BoundaryKind::NonReflecting) => (g + n + 1 + s, g + n),
                 };
                 pairs[used] = (dst, src, flip);
                 used += 1;

@@ -115,9 +115,10 @@ pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64;
     std::array::from_fn(|a| hourglass_part(&u, &m, a))
 }
 
-/// Hourglass force on node (i, j, k) from its 8 cells, N (three components). All 8 cells,
-/// ghosts included: a boundary node's mass includes its ghost cells (the mirror or copy of the
-/// interior), so their hourglass force is part of its balance.
+/// Hourglass force on node (i, j, k) from its 8 cells, N (three components), ghosts included
+/// (a boundary node's mass includes its ghost cells, the mirror or copy of the interior, so
+/// their hourglass force is part of its balance), except the layers `keep` leaves out (the
+/// ghost cells across a `non_reflecting` face; `accelerate::ALL_CELLS` elsewhere).
 #[inline]
 pub fn node_force(
     grid: &Grid,
@@ -127,11 +128,15 @@ pub fn node_force(
     i: usize,
     j: usize,
     k: usize,
+    keep: &[[bool; 2]; 3],
 ) -> [f64; 3] {
     let mut f = [0.0; 3];
     for dk in 0..2 {
         for dj in 0..2 {
             for di in 0..2 {
+                if !(keep[0][di] && keep[1][dj] && keep[2][dk]) {
+                    continue;
+                }
                 let (ci, cj, ck) = (i + di - 1, j + dj - 1, k + dk - 1);
                 let q = coefficient(grid, cells, void, ci, cj, ck);
                 if q == 0.0 {
@@ -255,7 +260,16 @@ mod tests {
         let h = 1.0 / 6.0;
         assert!((q - 0.25 * DEFAULT_KAPPA * rho * c * h * h).abs() < 1e-9 * q);
         for (i, j, k) in [(GHOST + 2, GHOST + 3, GHOST + 1), (GHOST + 3, GHOST + 3, GHOST + 3)] {
-            let f = node_force(&g, &cells, &[], &[u.clone(), zero.clone(), zero.clone()], i, j, k);
+            let f = node_force(
+                &g,
+                &cells,
+                &[],
+                &[u.clone(), zero.clone(), zero.clone()],
+                i,
+                j,
+                k,
+                &crate::kernels::accelerate::ALL_CELLS,
+            );
             let want = -64.0 * q * sign(i, j, k);
             assert!((f[0] - want).abs() < 1e-9 * want.abs(), "force {} against {want}", f[0]);
             assert_eq!((f[1], f[2]), (0.0, 0.0));
@@ -339,7 +353,7 @@ mod tests {
         for k in g.nrange(2) {
             for j in g.nrange(1) {
                 for i in g.nrange(0) {
-                    let f = node_force(&g, &cells, &[], &vel, i, j, k);
+                    let f = node_force(&g, &cells, &[], &vel, i, j, k, &crate::kernels::accelerate::ALL_CELLS);
                     let (mut m_in, mut m_all) = (0.0, 0.0);
                     for q in 0..8 {
                         let (ci, cj, ck) = (i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2));
