@@ -418,6 +418,7 @@ impl Solver {
                 sound_speed: &f.sound_speed,
                 occupied,
             });
+            let imp = accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear };
             accelerate::update(
                 g,
                 dt,
@@ -429,10 +430,9 @@ impl Solver {
                 &mut f.velocity1,
                 bc,
                 cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
-                &accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear },
+                &imp,
             );
             if bc.iter().flatten().any(|&k| k == halo::BoundaryKind::NonReflecting) {
-                let imp = accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear };
                 accelerate::absorbed_work(
                     g,
                     dt,

@@ -304,18 +304,12 @@ pub fn absorbed_work(
                     for i in r[0].clone() {
                         let Some(keep) = absorbing_layers(grid, bc, i, j, k) else { continue };
                         // a node on several such faces counts on the first of them only
-                        let idx = [i, j, k];
-                        let earlier = (0..3).any(|b| {
-                            (0..2).any(|s2| {
-                                (b, s2) < (a, side)
-                                    && !keep[b][s2]
-                                    && idx[b] == if s2 == 0 { g } else { g + grid.cells[b] }
-                            })
-                        });
+                        // (`keep[b][s2]` is false exactly on face (b, s2))
+                        let earlier = (0..3).any(|b| (0..2).any(|s2| (b, s2) < (a, side) && !keep[b][s2]));
                         if earlier {
                             continue;
                         }
-                        let c = damping(grid, density, imp, &keep, idx, true);
+                        let c = damping(grid, density, imp, &keep, [i, j, k], true);
                         let n = grid.n(i, j, k);
                         for d in 0..3 {
                             let mid = 0.5 * (vel0[d][n] + vel1[d][n]);
