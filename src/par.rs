@@ -40,6 +40,20 @@ impl<'a> Out<'a> {
         // SAFETY: bounds checked above; disjointness is the loop's contract (module docs).
         unsafe { *self.ptr.add(i) = v }
     }
+    /// Elements `start..start + len` as a slice to write.
+    ///
+    /// # Safety
+    /// No other task reads or writes these elements while the slice lives (the gather rule of
+    /// the module docs), and the caller holds only one such slice over them at a time.
+    #[inline(always)]
+    #[allow(clippy::mut_from_ref)]
+    pub unsafe fn slice(&self, start: usize, len: usize) -> &mut [f64] {
+        if start.checked_add(len).is_none_or(|end| end > self.len) {
+            out_of_bounds(start.saturating_add(len), self.len);
+        }
+        // SAFETY: in bounds (checked above); exclusive access is the caller's contract.
+        unsafe { std::slice::from_raw_parts_mut(self.ptr.add(start), len) }
+    }
     /// Reads element `i` that this task itself owns.
     #[inline(always)]
     pub fn get(&self, i: usize) -> f64 {

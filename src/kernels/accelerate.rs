@@ -45,8 +45,152 @@ fn absorbing_layers(grid: &Grid, bc: &Boundaries, i: usize, j: usize, k: usize) 
     any.then_some(keep)
 }
 
-/// Advances the interior node velocities (boundary nodes included) over `dt`. Nodes on a
-/// `non_reflecting` face go through [`absorbing_node`].
+/// Nodes per chunk of a row: the pressure forces of a chunk are computed in loops over
+/// contiguous slices (independent nodes side by side, so the compiler vectorises them and the
+/// four-term sums overlap), then the stress and hourglass terms are added node by node.
+const CHUNK: usize = 64;
+
+/// Pressure and viscosity forces of a chunk of a node row, 4x the force in N (each face's full
+/// area; the node's quarter is in `step`'s 1/4), and the nodes' masses, kg.
+struct ChunkForces {
+    mass: [f64; CHUNK],
+    force: [[f64; CHUNK]; 3],
+}
+
+/// Fills `out` for nodes i0..i0 + m of row (j, k), m <= CHUNK: the nodal mass (an eighth of
+/// the 8 cells', summed over dk, dj, di) and, per axis d, the sum over the 4 cell pairs
+/// straddling the node along d of face area x ((p + q_d) below - (p + q_d) above), in a fixed
+/// order, so every node gets the same bits as a node-by-node loop.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn chunk_forces(
+    grid: &Grid,
+    density: &[f64],
+    pressure: &[f64],
+    q: &[Vec<f64>; 3],
+    j: usize,
+    k: usize,
+    i0: usize,
+    m: usize,
+    out: &mut ChunkForces,
+) {
+    let w = &grid.width;
+    // the cells i0 - 1 .. i0 + m - 1 of the 4 cell rows around the node row: entry t is the
+    // cell below node i0 + t along x, t + 1 the cell above
+    let wx = &w[0][i0 - 1..i0 + m];
+    let wy = [w[1][j - 1], w[1][j]];
+    let wz = [w[2][k - 1], w[2][k]];
+    let rows = |a| cell_rows(grid, a, i0, m, j, k);
+    let (p, rho) = (rows(pressure), rows(density));
+    let [qx, qy, qz] = [rows(&q[0]), rows(&q[1]), rows(&q[2])];
+    let [fx, fy, fz] = &mut out.force;
+    let (fx, fy, fz, mass) = (&mut fx[..m], &mut fy[..m], &mut fz[..m], &mut out.mass[..m]);
+    for (t, mass) in mass.iter_mut().enumerate() {
+        let mut sum = 0.0;
+        for dk in 0..2 {
+            for dj in 0..2 {
+                for di in 0..2 {
+                    sum += rho[dj][dk][t + di] * (wx[t + di] * wy[dj] * wz[dk]);
+                }
+            }
+        }
+        *mass = 0.125 * sum;
+    }
+    // d = 0: the pairs (cell i - 1, cell i) in rows (dj, dk) = (0,0), (1,0), (0,1), (1,1)
+    for (t, fx) in fx.iter_mut().enumerate() {
+        let mut f = 0.0;
+        for dk in 0..2 {
+            for dj in 0..2 {
+                let (pr, qr) = (p[dj][dk], qx[dj][dk]);
+                f += (wy[dj] * wz[dk]) * ((pr[t] + qr[t]) - (pr[t + 1] + qr[t + 1]));
+            }
+        }
+        *fx = f;
+    }
+    // d = 1: the rows dj = 0 / 1 straddle the node, across rows dk; d = 2: dk = 0 / 1, across dj
+    fn swap(r: [[&[f64]; 2]; 2]) -> [[&[f64]; 2]; 2] {
+        [[r[0][0], r[1][0]], [r[0][1], r[1][1]]]
+    }
+    transverse_force(swap(p), swap(qy), wx, wz, fy);
+    transverse_force(p, qz, wx, wy, fz);
+}
+
+/// Force along a transverse axis (y or z) on a chunk's nodes, 4x N, summed in (o, di) order:
+/// over the two cell rows `o` across the other transverse axis and the two cells di along x,
+/// face area wx[t + di] w_other[o] times (p + q) below minus (p + q) above the node
+/// (`p[o][0]`, `p[o][1]`).
+#[inline(always)]
+fn transverse_force(p: [[&[f64]; 2]; 2], q: [[&[f64]; 2]; 2], wx: &[f64], w_other: [f64; 2], out: &mut [f64]) {
+    for (t, out) in out.iter_mut().enumerate() {
+        let mut f = 0.0;
+        for o in 0..2 {
+            for di in 0..2 {
+                let c = t + di;
+                let lo = p[o][0][c] + q[o][0][c];
+                let hi = p[o][1][c] + q[o][1][c];
+                f += (wx[c] * w_other[o]) * (lo - hi);
+            }
+        }
+        *out = f;
+    }
+}
+
+/// The cells i0 - 1 .. i0 + m - 1 of the 4 cell rows (j - 1 + dj, k - 1 + dk) around node
+/// row (j, k), as `[dj][dk]`: entry t is the cell below node i0 + t along x, t + 1 the one above.
+#[inline(always)]
+fn cell_rows<'a>(grid: &Grid, a: &'a [f64], i0: usize, m: usize, j: usize, k: usize) -> [[&'a [f64]; 2]; 2] {
+    let row = |dj: usize, dk: usize| {
+        let s = grid.c(i0 - 1, j - 1 + dj, k - 1 + dk);
+        &a[s..s + m + 1]
+    };
+    [[row(0, 0), row(0, 1)], [row(1, 0), row(1, 1)]]
+}
+
+/// Adds the deviatoric stress forces (4x, N) to a chunk's forces, term by term in a fixed
+/// order: over the 8 cells (dk, dj, di) and b, s_db * sign * A_b, sign -1 where the node is on
+/// the cell's high b-face. This is the adjoint of `strength`'s velocity-gradient stencil, so
+/// the s:D work is exactly balanced.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn chunk_stress(
+    grid: &Grid,
+    stress: &[Vec<f64>],
+    j: usize,
+    k: usize,
+    i0: usize,
+    m: usize,
+    force: &mut [[f64; CHUNK]; 3],
+) {
+    let w = &grid.width;
+    let wx = &w[0][i0 - 1..i0 + m];
+    let wy = [w[1][j - 1], w[1][j]];
+    let wz = [w[2][k - 1], w[2][k]];
+    let s: [[[&[f64]; 2]; 2]; 6] = std::array::from_fn(|q| cell_rows(grid, &stress[q], i0, m, j, k));
+    for (d, force) in force.iter_mut().enumerate() {
+        let components = [0, 1, 2].map(|b| crate::kernels::strength::component(d, b));
+        for (t, f) in force[..m].iter_mut().enumerate() {
+            let mut acc = *f;
+            for dk in 0..2 {
+                for dj in 0..2 {
+                    for di in 0..2 {
+                        let c = t + di;
+                        let side = [di, dj, dk];
+                        let area = [wy[dj] * wz[dk], wx[c] * wz[dk], wx[c] * wy[dj]];
+                        for b in 0..3 {
+                            let sign = if side[b] == 0 { -1.0 } else { 1.0 };
+                            acc += s[components[b]][dj][dk][c] * sign * area[b];
+                        }
+                    }
+                }
+            }
+            *f = acc;
+        }
+    }
+}
+
+/// Advances the interior node velocities (boundary nodes included) over `dt`. Rows of nodes
+/// go in chunks ([`chunk_forces`]); symmetry planes then zero the normal component, and nodes
+/// on a `non_reflecting` face are replaced by [`absorbing_node`] (which reads only `vel0`).
 #[allow(clippy::too_many_arguments)]
 pub fn update(
     grid: &Grid,
@@ -64,93 +208,82 @@ pub fn update(
     let [a, b, c] = vel1;
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
     let g = crate::mesh::GHOST;
+    let nodes = grid.nrange(0);
+    let wall = |d: usize, idx: usize| {
+        (bc[d][0] == BoundaryKind::Symmetry && idx == g)
+            || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d])
+    };
+    let absorbing = bc.iter().flatten().any(|&kind| kind == BoundaryKind::NonReflecting);
     for_planes(grid.nrange(2), |k| {
+        let mut chunk = ChunkForces { mass: [0.0; CHUNK], force: [[0.0; CHUNK]; 3] };
         for j in grid.nrange(1) {
-            for i in grid.nrange(0) {
-                let n = grid.n(i, j, k);
-                if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
-                    let u = absorbing_node(
-                        grid,
-                        dt,
-                        density,
-                        pressure,
-                        q,
-                        stress,
-                        vel0,
-                        bc,
-                        hourglass,
-                        impedance,
-                        &keep,
-                        [i, j, k],
-                    );
-                    for (o, u) in outs.iter().zip(u) {
-                        o.set(n, u);
-                    }
-                    continue;
+            let n0 = grid.n(0, j, k);
+            for i0 in nodes.clone().step_by(CHUNK) {
+                let m = CHUNK.min(nodes.end - i0);
+                chunk_forces(grid, density, pressure, q, j, k, i0, m, &mut chunk);
+                if !stress.is_empty() {
+                    chunk_stress(grid, stress, j, k, i0, m, &mut chunk.force);
                 }
-                let mass = super::node_mass(grid, density, i, j, k);
-                if mass <= 0.0 {
-                    // a node with no mass around it is at rest (its faces carry only void)
-                    for o in &outs {
-                        o.set(n, 0.0);
-                    }
-                    continue;
-                }
-                let step_by_mass = 0.25 * dt / mass;
-                let hg =
-                    hourglass.map(|(h, void)| super::hourglass::node_force(grid, h, void, vel0, i, j, k, &ALL_CELLS));
-                for d in 0..3 {
-                    // The 4 (a, b) cell pairs straddling the node along d.
-                    let mut force = 0.0;
-                    for t1 in 0..2 {
-                        for t0 in 0..2 {
-                            let (lo, hi, ii, jj, kk) = match d {
-                                0 => {
-                                    let (jj, kk) = (j - 1 + t0, k - 1 + t1);
-                                    (grid.c(i - 1, jj, kk), grid.c(i, jj, kk), i, jj, kk)
-                                }
-                                1 => {
-                                    let (ii, kk) = (i - 1 + t0, k - 1 + t1);
-                                    (grid.c(ii, j - 1, kk), grid.c(ii, j, kk), ii, j, kk)
-                                }
-                                _ => {
-                                    let (ii, jj) = (i - 1 + t0, j - 1 + t1);
-                                    (grid.c(ii, jj, k - 1), grid.c(ii, jj, k), ii, jj, k)
-                                }
-                            };
-                            let area = face_area(grid, d, ii, jj, kk);
-                            force += area * ((pressure[lo] + q[d][lo]) - (pressure[hi] + q[d][hi]));
+                if let Some((h, void)) = hourglass {
+                    for t in (0..m).filter(|&t| chunk.mass[t] > 0.0) {
+                        let hg = super::hourglass::node_force(grid, h, void, vel0, i0 + t, j, k, &ALL_CELLS);
+                        for (force, h) in chunk.force.iter_mut().zip(hg) {
+                            // the chunk's forces are 4x (the 1/4 of the face shares is applied below)
+                            force[t] += 4.0 * h;
                         }
                     }
-                    // Deviatoric stress: force_a = sum over the 8 cells and b of s_ab * sign * A_b / 4,
-                    // sign -1 where the node is on the cell's high b-face: the adjoint of the
-                    // velocity-gradient stencil of `strength`, so s:D work is exactly balanced.
-                    if !stress.is_empty() {
-                        for dk in 0..2 {
-                            for dj in 0..2 {
-                                for di in 0..2 {
-                                    let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
-                                    let cc = grid.c(ci, cj, ck);
-                                    let side = [di, dj, dk];
-                                    for b in 0..3 {
-                                        let q = crate::kernels::strength::component(d, b);
-                                        let sign = if side[b] == 0 { -1.0 } else { 1.0 };
-                                        force += stress[q][cc] * sign * face_area(grid, b, ci, cj, ck);
-                                    }
-                                }
-                            }
+                }
+                // SAFETY: the row (j, k) of plane k belongs to this task alone (`par`).
+                let rows = outs.each_ref().map(|o| unsafe { o.slice(n0 + i0, m) });
+                for (d, row) in rows.into_iter().enumerate() {
+                    let (mass, force, u0) = (&chunk.mass[..m], &chunk.force[d][..m], &vel0[d][n0 + i0..n0 + i0 + m]);
+                    for t in 0..m {
+                        // a node with no mass around it is at rest (its faces carry only void)
+                        row[t] = if mass[t] <= 0.0 { 0.0 } else { u0[t] + 0.25 * dt / mass[t] * force[t] };
+                    }
+                }
+            }
+            // symmetry planes: no normal velocity
+            for i in [nodes.start, nodes.end - 1] {
+                if wall(0, i) {
+                    outs[0].set(n0 + i, 0.0);
+                }
+            }
+            for (d, idx) in [(1, j), (2, k)] {
+                if wall(d, idx) {
+                    for i in nodes.clone() {
+                        outs[d].set(n0 + i, 0.0);
+                    }
+                }
+            }
+            if absorbing {
+                let whole_row = [(1, j), (2, k)].iter().any(|&(d, idx)| {
+                    (bc[d][0] == BoundaryKind::NonReflecting && idx == g)
+                        || (bc[d][1] == BoundaryKind::NonReflecting && idx == g + grid.cells[d])
+                });
+                let ends = [nodes.start, nodes.end - 1];
+                let candidates: &mut dyn Iterator<Item = usize> =
+                    if whole_row { &mut nodes.clone() } else { &mut ends.into_iter() };
+                for i in candidates {
+                    if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
+                        let u = absorbing_node(
+                            grid,
+                            dt,
+                            density,
+                            pressure,
+                            q,
+                            stress,
+                            vel0,
+                            bc,
+                            hourglass,
+                            impedance,
+                            &keep,
+                            [i, j, k],
+                        );
+                        for (o, u) in outs.iter().zip(u) {
+                            o.set(n0 + i, u);
                         }
                     }
-                    if let Some(h) = hg {
-                        // `force` holds 4x the force (step_by_mass has the 1/4 of the face shares)
-                        force += 4.0 * h[d];
-                    }
-                    let idx = [i, j, k][d];
-                    let on_wall = |side: usize| {
-                        bc[d][side] == BoundaryKind::Symmetry && idx == if side == 0 { g } else { g + grid.cells[d] }
-                    };
-                    let u = if on_wall(0) || on_wall(1) { 0.0 } else { vel0[d][n] + step_by_mass * force };
-                    outs[d].set(n, u);
                 }
             }
         }
