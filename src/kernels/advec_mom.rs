@@ -30,40 +30,57 @@ pub fn node_mass(
     post: &mut [f64],
 ) {
     let ns = grid.nstride();
-    let cs = grid.cstride();
     let (t0, t1) = match dir {
         0 => (1, 2),
         1 => (0, 2),
         _ => (0, 1),
     };
+    let ns_dir = ns[dir];
     {
         let nf = Out::new(node_flux);
         let mp = Out::new(post);
+        let ir = range(grid, 0, dir, 2, 1);
         for_planes(range(grid, 2, dir, 2, 1), |k| {
             for j in range(grid, 1, dir, 2, 1) {
-                for i in range(grid, 0, dir, 2, 1) {
-                    let n = grid.n(i, j, k);
-                    // faces of the 4 cells around the node line: node index n - t0 - t1 offsets
+                let n0 = grid.n(ir.start, j, k);
+                let len = ir.len();
+                // the node's flux: the mass fluxes through both dir-faces of the 4 cells around
+                // its node line, the cells at node offsets -a t0 - b t1, in (b, a) order
+                let faces: [[&[f64]; 2]; 4] = std::array::from_fn(|p| {
+                    let f = n0 - (p & 1) * ns[t0] - (p >> 1) * ns[t1];
+                    [&mass_flux[f..f + len], &mass_flux[f + ns_dir..f + ns_dir + len]]
+                });
+                // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
+                let out = unsafe { nf.slice(n0, len) };
+                for (t, o) in out.iter_mut().enumerate() {
                     let mut s = 0.0;
-                    for b in 0..2 {
-                        for a in 0..2 {
-                            let f = n - a * ns[t0] - b * ns[t1];
-                            s += mass_flux[f] + mass_flux[f + ns[dir]];
-                        }
+                    for [lo, hi] in &faces {
+                        s += lo[t] + hi[t];
                     }
-                    nf.set(n, 0.125 * s);
-                    if [i, j, k][dir] >= GHOST - 1 {
-                        let c0 = grid.c(i - 1, j - 1, k - 1);
-                        let mut m = 0.0;
-                        for dk in 0..2 {
-                            for dj in 0..2 {
-                                for di in 0..2 {
-                                    m += cell_mass[c0 + di + dj * cs[1] + dk * cs[2]];
-                                }
-                            }
-                        }
-                        mp.set(n, 0.125 * m);
+                    *o = 0.125 * s;
+                }
+                // the post-sweep mass (an eighth of the 8 cells'), from index GHOST - 1 along dir
+                let (i_lo, rows_ok) =
+                    if dir == 0 { (GHOST - 1, true) } else { (ir.start, [j, k][dir - 1] >= GHOST - 1) };
+                if !rows_ok {
+                    continue;
+                }
+                let len = ir.end - i_lo;
+                let cells: [[&[f64]; 2]; 2] = std::array::from_fn(|dk| {
+                    std::array::from_fn(|dj| {
+                        let c = grid.c(i_lo - 1, j - 1 + dj, k - 1 + dk);
+                        &cell_mass[c..c + len + 1]
+                    })
+                });
+                // SAFETY: as above.
+                let out = unsafe { mp.slice(grid.n(i_lo, j, k), len) };
+                for (t, o) in out.iter_mut().enumerate() {
+                    let mut m = 0.0;
+                    for row in cells.iter().flatten() {
+                        m += row[t];
+                        m += row[t + 1];
                     }
+                    *o = 0.125 * m;
                 }
             }
         });
@@ -71,11 +88,17 @@ pub fn node_mass(
     let mpre = Out::new(pre);
     let nfs = &*node_flux;
     let mpost = &*post;
+    let ir = range(grid, 0, dir, 1, 1);
     for_planes(range(grid, 2, dir, 1, 1), |k| {
         for j in range(grid, 1, dir, 1, 1) {
-            for i in range(grid, 0, dir, 1, 1) {
-                let n = grid.n(i, j, k);
-                mpre.set(n, mpost[n] - nfs[n - ns[dir]] + nfs[n]);
+            let n0 = grid.n(ir.start, j, k);
+            let len = ir.len();
+            let (post, flux_in, flux_out) =
+                (&mpost[n0..n0 + len], &nfs[n0 - ns_dir..n0 - ns_dir + len], &nfs[n0..n0 + len]);
+            // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
+            let out = unsafe { mpre.slice(n0, len) };
+            for t in 0..len {
+                out[t] = post[t] - flux_in[t] + flux_out[t];
             }
         }
     });
