@@ -125,11 +125,14 @@ pub fn update(
         let mo = [Out::new(a), Out::new(b), Out::new(c)];
         let ko = Out::new(ke_flux);
         let v = &*vel;
+        let ir = range(grid, 0, dir, 1, 0);
         for_planes(range(grid, 2, dir, 1, 0), |k| {
             for j in range(grid, 1, dir, 1, 0) {
-                for i in range(grid, 0, dir, 1, 0) {
-                    let n = grid.n(i, j, k) as isize;
-                    let nf = node_flux[n as usize];
+                let (n0, len) = (grid.n(ir.start, j, k), ir.len());
+                // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
+                let (mom_row, ke_row) = unsafe { (mo.each_ref().map(|o| o.slice(n0, len)), ko.slice(n0, len)) };
+                for (t, &nf) in node_flux[n0..n0 + len].iter().enumerate() {
+                    let n = (n0 + t) as isize;
                     let (donor, upwind, downwind) =
                         if nf > 0.0 { (n, n - ns, n + ns) } else { (n + ns, n + 2 * ns, n) };
                     let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
@@ -139,10 +142,10 @@ pub fn update(
                         let u = &v[d];
                         let lim = van_leer(u[donor] - u[upwind], u[downwind] - u[donor], sigma);
                         let adv = u[donor] + lim;
-                        mo[d].set(n as usize, nf * adv);
+                        mom_row[d][t] = nf * adv;
                         ke += adv * adv;
                     }
-                    ko.set(n as usize, 0.5 * nf * ke);
+                    ke_row[t] = 0.5 * nf * ke;
                 }
             }
         });
@@ -152,14 +155,18 @@ pub fn update(
     let dd = Out::new(ke_defect);
     let mf = &*mom_flux;
     let g = GHOST;
+    let ir = grid.nrange(0);
     for_planes(grid.nrange(2), |k| {
         for j in grid.nrange(1) {
-            for i in grid.nrange(0) {
-                let n = grid.n(i, j, k);
+            let (n0, len) = (grid.n(ir.start, j, k), ir.len());
+            // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
+            let (vel_row, defect_row) = unsafe { (vo.each_ref().map(|o| o.slice(n0, len)), dd.slice(n0, len)) };
+            for t in 0..len {
+                let (i, n) = (ir.start + t, n0 + t);
                 let up = n - ns as usize;
                 let (mpre, mpost) = (mass_pre[n], mass_post[n]);
                 if mpost <= 0.0 {
-                    dd.set(n, 0.0);
+                    defect_row[t] = 0.0;
                     continue;
                 }
                 let (mut ke_old, mut ke_new) = (0.0, 0.0);
@@ -178,7 +185,7 @@ pub fn update(
                 let outflow = nf_out.max(0.0) + (-nf_in).max(0.0);
                 let emptied = mpre <= 0.0 || outflow > mpre || mpost < 1e-3 * (mpre + nf_in.abs() + nf_out.abs());
                 for d in 0..3 {
-                    let u0 = vo[d].get(n);
+                    let u0 = vel_row[d][t];
                     let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) / mpost;
                     if emptied {
                         let own = mpre > 0.0 || (nf_in == 0.0 && nf_out == 0.0);
@@ -205,9 +212,9 @@ pub fn update(
                     }
                     ke_old += u0 * u0;
                     ke_new += u1 * u1;
-                    vo[d].set(n, u1);
+                    vel_row[d][t] = u1;
                 }
-                dd.set(n, 0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new);
+                defect_row[t] = 0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new;
             }
         }
     });
