@@ -567,7 +567,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     if let Some(pc) = &s.projectile {
         let f = &pc.flight;
         eprintln!(
-            "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | momentum exchanged with the target conserved to {:.2e} of the initial",
+            "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | total momentum along the flight changed by {:.2e} of the projectile's initial (open faces pass momentum out once waves reach them)",
             f.status,
             f.depth_max,
             cel3d::projectile::dot(pc.body.state.velocity, f.dir),
