@@ -209,9 +209,9 @@ pub fn update(
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
     let g = crate::mesh::GHOST;
     let nodes = grid.nrange(0);
-    let wall = |d: usize, idx: usize| {
-        (bc[d][0] == BoundaryKind::Symmetry && idx == g)
-            || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d])
+    // is node index `idx` along axis d on a face of that kind
+    let on_face = |kind: BoundaryKind, d: usize, idx: usize| {
+        (bc[d][0] == kind && idx == g) || (bc[d][1] == kind && idx == g + grid.cells[d])
     };
     let absorbing = bc.iter().flatten().any(|&kind| kind == BoundaryKind::NonReflecting);
     for_planes(grid.nrange(2), |k| {
@@ -245,22 +245,20 @@ pub fn update(
             }
             // symmetry planes: no normal velocity
             for i in [nodes.start, nodes.end - 1] {
-                if wall(0, i) {
+                if on_face(BoundaryKind::Symmetry, 0, i) {
                     outs[0].set(n0 + i, 0.0);
                 }
             }
             for (d, idx) in [(1, j), (2, k)] {
-                if wall(d, idx) {
+                if on_face(BoundaryKind::Symmetry, d, idx) {
                     for i in nodes.clone() {
                         outs[d].set(n0 + i, 0.0);
                     }
                 }
             }
             if absorbing {
-                let whole_row = [(1, j), (2, k)].iter().any(|&(d, idx)| {
-                    (bc[d][0] == BoundaryKind::NonReflecting && idx == g)
-                        || (bc[d][1] == BoundaryKind::NonReflecting && idx == g + grid.cells[d])
-                });
+                let whole_row =
+                    on_face(BoundaryKind::NonReflecting, 1, j) || on_face(BoundaryKind::NonReflecting, 2, k);
                 let ends = [nodes.start, nodes.end - 1];
                 let candidates: &mut dyn Iterator<Item = usize> =
                     if whole_row { &mut nodes.clone() } else { &mut ends.into_iter() };
