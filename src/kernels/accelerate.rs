@@ -51,7 +51,7 @@ fn absorbing_layers(grid: &Grid, bc: &Boundaries, i: usize, j: usize, k: usize) 
 const CHUNK: usize = 64;
 
 /// Pressure and viscosity forces of a chunk of a node row, 4x the force in N (each face's full
-/// area; the node's quarter is in `step`'s 1/4), and the nodes' masses, kg.
+/// area; the velocity update applies the node's quarter), and the nodes' masses, kg.
 struct ChunkForces {
     mass: [f64; CHUNK],
     force: [[f64; CHUNK]; 3],
@@ -259,10 +259,8 @@ pub fn update(
             if absorbing {
                 let whole_row =
                     on_face(BoundaryKind::NonReflecting, 1, j) || on_face(BoundaryKind::NonReflecting, 2, k);
-                let ends = [nodes.start, nodes.end - 1];
-                let candidates: &mut dyn Iterator<Item = usize> =
-                    if whole_row { &mut nodes.clone() } else { &mut ends.into_iter() };
-                for i in candidates {
+                let (first, last) = (nodes.start, nodes.end - 1);
+                for i in nodes.clone().filter(|&i| whole_row || i == first || i == last) {
                     if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
                         let u = absorbing_node(
                             grid,
