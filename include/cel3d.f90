@@ -28,7 +28,7 @@ module cel3d
   end type cel_config
 
   type, bind(C) :: cel_summary
-     integer(c_int64_t) :: struct_size = 104
+     integer(c_int64_t) :: struct_size = 168
      real(c_double) :: time = 0
      integer(c_int64_t) :: cycle = 0
      real(c_double) :: mass = 0
@@ -39,6 +39,12 @@ module cel3d
      real(c_double) :: mass_error = 0
      real(c_double) :: energy_error = 0
      real(c_double) :: dt = 0
+     real(c_double) :: mass_in = 0
+     real(c_double) :: momentum_in(3) = 0
+     real(c_double) :: energy_in = 0
+     real(c_double) :: energy_absorbed = 0
+     real(c_double) :: mass_balance_error = 0
+     real(c_double) :: energy_balance_error = 0
   end type cel_summary
 
   ! Projectile readout (cel_projectile_get_state); status 0 flying, 1 stopped, 2 exited, 3 left.

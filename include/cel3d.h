@@ -135,6 +135,22 @@ typedef struct {
   double energy_error;
   // Last time step, s.
   double dt;
+  // Mass that came in through the open (`outflow`, `non_reflecting`) faces over the run,
+  // kg (negative: it went out).
+  double mass_in;
+  // Momentum that came in through the open faces over the run (the ghost cells' impulse
+  // on the face nodes included), kg m/s.
+  double momentum_in[3];
+  // Energy that came in through the open faces over the run (the ghost cells' work on the
+  // face nodes included), J.
+  double energy_in;
+  // Energy the `non_reflecting` faces' dashpots took out over the run, J (>= 0).
+  double energy_absorbed;
+  // (mass - mass_in - initial mass) / initial mass: zero to round-off.
+  double mass_balance_error;
+  // (total energy - energy_in + energy_absorbed - initial) / initial: what the solver itself
+  // created or lost.
+  double energy_balance_error;
 } cel_summary;
 
 // A zero-copy view of a stored field (`cel_field_view`). Element (i, j, k) of the interior,

@@ -41,7 +41,7 @@ use crate::sim::{ProjectileSpec, Simulation};
 /// File magic.
 pub const MAGIC: &[u8; 8] = b"CEL3DCKP";
 /// Format version this library writes and reads.
-pub const FORMAT_VERSION: u32 = 9;
+pub const FORMAT_VERSION: u32 = 10;
 const HEADER: usize = 8 + 4 + 8;
 
 /// Serialises into a byte buffer.
@@ -500,6 +500,7 @@ pub fn encode(sim: &Simulation) -> Result<Vec<u8>> {
     // this rank's exact accumulator (its limbs), so a restart continues the sum exactly
     (s.energy_unbalanced.limbs(), s.energy_unbalanced.nonfinite()).pack(&mut w);
     (s.energy_absorbed.limbs(), s.energy_absorbed.nonfinite()).pack(&mut w);
+    s.crossing.iter().map(|x| (x.limbs(), x.nonfinite())).collect::<Vec<_>>().pack(&mut w);
     // fields
     s.fields.mats.len().pack(&mut w);
     for mf in &s.fields.mats {
@@ -605,6 +606,7 @@ struct Snapshot {
     sie_floor: Vec<f64>,
     energy_unbalanced: crate::exact::ExactSum,
     energy_absorbed: crate::exact::ExactSum,
+    crossing: crate::kernels::crossing::Crossing,
     mats: Vec<MaterialState>,
     velocity0: [Vec<f64>; 3],
     velocity1: [Vec<f64>; 3],
@@ -641,6 +643,10 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Snapshot> {
     let sie_floor: Vec<f64> = Pack::unpack(r)?;
     let (limbs, nonfinite): (Vec<i64>, f64) = Pack::unpack(r)?;
     let (limbs_absorbed, nonfinite_absorbed): (Vec<i64>, f64) = Pack::unpack(r)?;
+    let crossing_limbs: Vec<(Vec<i64>, f64)> = Pack::unpack(r)?;
+    if crossing_limbs.len() != 5 || crossing_limbs.iter().any(|(l, _)| l.len() != crate::exact::BINS + 1) {
+        return Err(corrupt("malformed open-face accumulators".into()));
+    }
     if limbs.len() != crate::exact::BINS + 1 {
         return Err(corrupt(format!("{} limbs in the energy accumulator", limbs.len())));
     }
@@ -664,6 +670,9 @@ fn parse(bytes: &[u8], path: &Path) -> Result<Snapshot> {
         sie_floor,
         energy_unbalanced: crate::exact::ExactSum::from_limbs(&limbs, nonfinite),
         energy_absorbed: crate::exact::ExactSum::from_limbs(&limbs_absorbed, nonfinite_absorbed),
+        crossing: std::array::from_fn(|q| {
+            crate::exact::ExactSum::from_limbs(&crossing_limbs[q].0, crossing_limbs[q].1)
+        }),
         mats,
         velocity0: Pack::unpack(r)?,
         velocity1: Pack::unpack(r)?,
@@ -824,6 +833,7 @@ pub fn decode(
         load_clock(solver, &clock);
         solver.energy_unbalanced = clock.energy_unbalanced.clone();
         solver.energy_absorbed = clock.energy_absorbed.clone();
+        solver.crossing = clock.crossing.clone();
         Ok(())
     })?;
     (sim.history, sim.outputs, sim.wall_seconds) = (clock.history, clock.outputs, clock.wall_seconds);
@@ -915,6 +925,7 @@ fn read_redistributed(
         let new_offset = g.offset;
         let mut energy = crate::exact::ExactSum::new();
         let mut absorbed = crate::exact::ExactSum::new();
+        let mut crossing = crate::kernels::crossing::none();
         let mut particles: Vec<f64> = Vec::new();
         let new_faces = solver.owned_faces();
         let new_region = solver.box_regions().get(solver.edges.comm.rank()).copied();
@@ -974,6 +985,7 @@ fn read_redistributed(
             }
             energy.merge(&snap.energy_unbalanced);
             absorbed.merge(&snap.energy_absorbed);
+            crate::kernels::crossing::merge(&mut crossing, &snap.crossing);
             if let Some(st) = &snap.rebar {
                 let fixed = &carried.as_ref().ok_or_else(|| corrupt("rebar state without bars".into()))?.0;
                 check_rebar(st, fixed)?;
@@ -1022,6 +1034,7 @@ fn read_redistributed(
         // the exact accumulator's sum over the ranks: on this rank 0, nothing on the others
         solver.energy_unbalanced = if solver.edges.comm.is_root() { energy } else { crate::exact::ExactSum::new() };
         solver.energy_absorbed = if solver.edges.comm.is_root() { absorbed } else { crate::exact::ExactSum::new() };
+        solver.crossing = if solver.edges.comm.is_root() { crossing } else { crate::kernels::crossing::none() };
         if projectile.is_some() != solver.projectile.is_some() {
             return Err(corrupt("projectile state does not match the declaration".into()));
         }

@@ -15,7 +15,8 @@ use crate::kernels::halo::{self, Boundaries, CELL, NODE, face};
 use crate::kernels::summary::Totals;
 use crate::kernels::viscosity::ViscosityCoefficients;
 use crate::kernels::{
-    accelerate, advec_cell, advec_mom, calc_dt, couple, eos, flux_calc, hourglass, pdv, strength, summary, viscosity,
+    accelerate, advec_cell, advec_mom, calc_dt, couple, crossing, eos, flux_calc, hourglass, pdv, strength, summary,
+    viscosity,
 };
 use crate::materials::{Material, Model};
 use crate::mesh::Grid;
@@ -145,6 +146,13 @@ pub struct Solver {
     /// Energy the `non_reflecting` faces' dashpots took out of the domain (J, summed over the
     /// run, this rank's nodes; `accelerate::absorbed_work`): zero without such faces.
     pub energy_absorbed: crate::exact::ExactSum,
+    /// Mass, momentum and energy that came in through the open faces (summed over the run,
+    /// this rank's part; `kernels::crossing`, and `accelerate::ghost_exchange` for the
+    /// Lagrangian phase; into the domain positive): all zero when every face is a symmetry
+    /// plane. The dashpots' share is `energy_absorbed`, not this.
+    pub crossing: crate::kernels::crossing::Crossing,
+    /// Scratch: the open faces' node velocities before a remap sweep.
+    pub crossing_saved: Vec<[f64; 3]>,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
     /// The rebar particles, if the scene has bars.
@@ -418,31 +426,21 @@ impl Solver {
                 sound_speed: &f.sound_speed,
                 occupied,
             });
-            let imp = accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear };
-            accelerate::update(
-                g,
-                dt,
-                &f.density,
-                &f.pressure,
-                &f.viscosity,
-                &f.stress,
-                &f.velocity0,
-                &mut f.velocity1,
-                bc,
-                cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
-                &imp,
-            );
+            let forces = accelerate::NodeForces {
+                density: &f.density,
+                pressure: &f.pressure,
+                viscosity: &f.viscosity,
+                stress: &f.stress,
+                vel0: &f.velocity0,
+                hourglass: cells.as_ref().map(|c| (c, hourglass::void_fraction(&f.mats))),
+                impedance: accelerate::Impedance { sound_speed: &f.sound_speed, mats: &f.mats, shear: &self.shear },
+            };
+            accelerate::update(g, dt, &forces, &mut f.velocity1, bc);
             if bc.iter().flatten().any(|&k| k == halo::BoundaryKind::NonReflecting) {
-                accelerate::absorbed_work(
-                    g,
-                    dt,
-                    &f.density,
-                    &imp,
-                    bc,
-                    &f.velocity0,
-                    &f.velocity1,
-                    &mut self.energy_absorbed,
-                );
+                accelerate::absorbed_work(g, dt, &forces, bc, &f.velocity1, &mut self.energy_absorbed);
+            }
+            if bc.iter().flatten().any(|&k| k == halo::BoundaryKind::Outflow) {
+                accelerate::ghost_exchange(g, dt, &forces, bc, &f.velocity1, &mut self.crossing);
             }
             for (d, a) in f.velocity1.iter_mut().enumerate() {
                 halo::refresh(g, a, NODE, halo::odd(d), edges);
@@ -517,6 +515,10 @@ impl Solver {
         let mut remaining = [true; 3];
         for &dir in &order {
             timed!(self, 8, self.halo_materials());
+            let open = crossing::any_open(&self.grid, &self.edges.bc);
+            if open {
+                crossing::before_sweep(&self.grid, &self.edges.bc, &self.fields.velocity1, &mut self.crossing_saved);
+            }
             timed!(self, 6, {
                 let (g, edges) = (&self.grid, &self.edges);
                 let f = &mut self.fields;
@@ -585,6 +587,22 @@ impl Solver {
                         &f.kinetic_defect,
                     );
                     self.energy_unbalanced.merge(&e);
+                }
+                if open {
+                    let sweep = crossing::Sweep {
+                        dir,
+                        mats: &f.mats,
+                        mat_flux: &f.mat_flux,
+                        mass_flux: &f.mass_flux,
+                        cell_mass: &f.cell_mass,
+                        mass_post: &f.node_mass_post,
+                        vel: &f.velocity1,
+                        momentum_flux: &f.momentum_flux,
+                        kinetic_flux: &f.kinetic_flux,
+                        kinetic_defect: &f.kinetic_defect,
+                    };
+                    let x = crossing::after_sweep(g, bc, &sweep, &self.crossing_saved);
+                    crossing::merge(&mut self.crossing, &x);
                 }
             });
             remaining[dir] = false;
@@ -1061,6 +1079,15 @@ impl Solver {
         let mut s = [self.energy_absorbed.clone()];
         self.edges.comm.sum_exact(&mut s);
         s[0].value()
+    }
+
+    /// What came in through the open faces over the run, over all ranks: mass (kg), momentum
+    /// (kg m/s) and energy (J), into the domain positive (see the field `crossing`; a
+    /// collective call under MPI).
+    pub fn crossing_total(&self) -> (f64, [f64; 3], f64) {
+        let mut s = self.crossing.clone();
+        self.edges.comm.sum_exact(&mut s);
+        (s[0].value(), [s[1].value(), s[2].value(), s[3].value()], s[crossing::ENERGY].value())
     }
 
     /// Conserved totals now (the projectile's domain share included); a collective call under

@@ -857,6 +857,8 @@ impl Simulation {
             sie_floor,
             energy_unbalanced: crate::exact::ExactSum::new(),
             energy_absorbed: crate::exact::ExactSum::new(),
+            crossing: crate::kernels::crossing::none(),
+            crossing_saved: Vec::new(),
             projectile: None,
             rebar: None,
             eos_fresh: false,
@@ -1535,6 +1537,7 @@ impl Simulation {
             .collect();
         // what the non_reflecting faces took out belongs to the balance (zero without them)
         let absorbed = s.energy_absorbed_total();
+        let (mass_in, momentum_in, energy_in) = s.crossing_total();
         let v = serde_json::json!({
             "version": crate::VERSION,
             "cells": cells,
@@ -1550,10 +1553,17 @@ impl Simulation {
             "cell_updates_per_second": if self.wall_seconds > 0.0 { (cells as f64 * s.cycle as f64) / self.wall_seconds } else { 0.0 },
             "mass_kg": t.mass,
             "total_energy_J": t.total_energy(),
-            "mass_relative_error": rel(t.mass, s.initial.mass),
-            "energy_relative_error": rel(t.total_energy() + absorbed, s.initial.total_energy()),
+            "mass_relative_error": rel(t.mass - mass_in, s.initial.mass),
+            "energy_relative_error": rel(t.total_energy() + absorbed - energy_in, s.initial.total_energy()),
+            "mass_change_relative": rel(t.mass, s.initial.mass),
+            "energy_change_relative": rel(t.total_energy(), s.initial.total_energy()),
             "energy_unbalanced_by_remap_J": s.energy_unbalanced_total(),
             "energy_absorbed_by_boundaries_J": absorbed,
+            "through_open_faces": {
+                "mass_in_kg": mass_in,
+                "momentum_in_kg_m_per_s": momentum_in,
+                "energy_in_J": energy_in,
+            },
             "kernel_time_share": shares,
         });
         let mut v = v;

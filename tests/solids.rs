@@ -538,7 +538,7 @@ fn steel_sphere_translates_diagonally_through_void() {
 /// pulses' sharp edges, which stays in the steel), the largest rise of the total energy (less
 /// the remap's reported unbalanced part) between samples, and the balance at the end with the
 /// energy the faces absorbed counted in, (E + absorbed - unbalanced - E0) / E0.
-fn pulse_energy_left(kind: &str, axis: usize, t_end: f64) -> (f64, f64, f64, f64) {
+fn pulse_energy_left(kind: &str, axis: usize, t_end: f64) -> (f64, f64, f64, f64, f64) {
     let (mut sim, _) = scene_sim("scenes/verification/elastic_wave.toml", 2, |s| {
         let others = if axis == 0 { "symmetry" } else { "outflow" };
         let bc = format!("[boundaries]\ndefault = \"{others}\"\nx_lo = \"{kind}\"\nx_hi = \"{kind}\"\n");
@@ -557,8 +557,10 @@ fn pulse_energy_left(kind: &str, axis: usize, t_end: f64) -> (f64, f64, f64, f64
         last = e;
         kinetic = t.kinetic_energy;
     }
-    let absorbed = sim.running("t").unwrap().energy_absorbed_total();
-    (kinetic / e0, last / e0, rise, (last + absorbed - e0) / e0)
+    let run = sim.running("t").unwrap();
+    let absorbed = run.energy_absorbed_total();
+    let (_, _, energy_in) = run.crossing_total();
+    (kinetic / e0, last / e0, rise, (last + absorbed - e0) / e0, (last + absorbed - energy_in - e0) / e0)
 }
 
 /// Non-reflecting faces (Lysmer and Kuhlemeyer's dashpot, `accelerate::absorbing_node`): the
@@ -578,22 +580,32 @@ fn pulse_energy_left(kind: &str, axis: usize, t_end: f64) -> (f64, f64, f64, f64
 /// its cell, whose energy is below 1e-4 of the total once the pulses have gone, so the rise is
 /// bounded by 2e-7 (measured 1e-12). The balance with the absorbed energy counted in
 /// (`energy_absorbed_by_boundaries_J`) closes to the same bound: what it leaves out is that
-/// exchange across the faces (measured -4.9e-8 longitudinal, 1.3e-8 shear).
+/// exchange across the faces (measured -4.9e-8 longitudinal, 1.3e-8 shear). With that exchange
+/// counted too (`kernels::crossing`, `accelerate::ghost_exchange`: `through_open_faces`) the
+/// balance closes to round-off, asserted at 1e-12 (a few ulps per face node and step) for the
+/// non_reflecting faces and for outflow faces (whose ghosts do work on the face nodes: the
+/// balance without it is -1.1e-5). Measured 0, 0 and -1.7e-16.
 #[test]
 fn non_reflecting_faces_absorb_longitudinal_and_shear_pulses() {
     // longitudinal 5,893 m/s: the far pulse's tail reaches the face after (0.2 - 0.09) / 5893
     // = 19 us; shear sqrt(G / rho) = 3,190 m/s: 34.5 us
     for (axis, t_end) in [(0, 7.6e-5), (1, 1.4e-4)] {
         let name = if axis == 0 { "longitudinal" } else { "shear" };
-        let (kinetic, left, rise, balance) = pulse_energy_left("non_reflecting", axis, t_end);
+        let (kinetic, left, rise, balance, ledger) = pulse_energy_left("non_reflecting", axis, t_end);
         println!(
             "{name} pulses, t = {:.0} us: non_reflecting faces leave kinetic {kinetic:.2e}, total {left:.4} (the \
              viscosity's heat; largest rise {rise:.1e}); balance with the absorbed energy {balance:.1e}",
             t_end * 1e6,
         );
+        println!("  with what crossed the faces counted: {ledger:.1e}");
+        assert!(ledger.abs() < 1e-12, "balance with the open faces' ledger {ledger}");
         if axis == 0 {
-            let (kinetic_outflow, left_outflow, _, _) = pulse_energy_left("outflow", axis, t_end);
-            println!("{name} pulses with outflow faces: kinetic {kinetic_outflow:.3}, total {left_outflow:.4}");
+            let (kinetic_outflow, left_outflow, _, balance_outflow, ledger_outflow) =
+                pulse_energy_left("outflow", axis, t_end);
+            println!(
+                "{name} pulses with outflow faces: kinetic {kinetic_outflow:.3}, total {left_outflow:.4}, balance {balance_outflow:.1e}, with the ledger {ledger_outflow:.1e}"
+            );
+            assert!(ledger_outflow.abs() < 1e-12, "outflow balance with the ledger {ledger_outflow}");
         }
         assert!(kinetic < 1e-3, "kinetic energy left {kinetic}");
         let bound = if axis == 0 { 2e-7 } else { 1e-12 };

@@ -219,3 +219,61 @@ fn point_deposit_lands_in_the_cell_holding_the_centre() {
     assert!((sie[0] - 0.106384 / v).abs() <= 1e-12 * sie[0], "corner cell sie {}", sie[0]);
     assert!(sie[1..].iter().all(|&e| e == 0.0), "energy outside the corner cell");
 }
+
+/// The open faces' ledger (`kernels::crossing` for the remap, `accelerate::ghost_exchange` for
+/// the Lagrangian phase; `summary.json` `through_open_faces`) closes the balance of a flow that
+/// leaves the box: a hot, moving sphere of gas (sie 20 J/kg in 1 J/kg, 0.3 / 0.2 / -0.1 m/s)
+/// off the centre of a 16^3 cube of 1 m, run to t = 0.4 s, when the blast has crossed the
+/// high faces (sound speed 3.3 m/s in the sphere). Once with every face `outflow`, once with
+/// the low faces symmetry planes (no momentum balance there: the walls push). Mass leaves with
+/// the cells' fluxes, so the mass left plus what went out is the initial mass to round-off
+/// (1e-13: a few ulps per face flux). Energy and momentum: each node whose cells are all inside
+/// changes by its two links' fluxes exactly, up to the round-off of its own update (an ulp or
+/// so of its kinetic energy and momentum per sweep); over 16^3 nodes and 3 x 100-odd sweeps
+/// that random-walks to about sqrt(1.5e6) x 1e-16 = 1e-13 of the totals, bounded at 1e-11.
+/// The part the kinetic-energy fix could not balance (`energy_unbalanced_by_remap_J`) is
+/// counted as well. Without the ledger the same runs lose 10-17% of their mass and 14-21% of
+/// their energy through the faces (printed), so the test also shows that something crossed.
+#[test]
+fn open_faces_ledger_closes_mass_momentum_and_energy() {
+    use cel3d::kernels::halo::BoundaryKind;
+    for lo in [BoundaryKind::Outflow, BoundaryKind::Symmetry] {
+        let mut sim = gas_cube(16, 1.0, 1.0);
+        for d in 0..3 {
+            sim.set_boundary(d, 0, lo).unwrap();
+            sim.set_boundary(d, 1, BoundaryKind::Outflow).unwrap();
+        }
+        sim.add_region(Region {
+            material: 0,
+            shape: Shape::Sphere { centre: [0.6, 0.55, 0.5], radius: 0.25 },
+            density: 1.0,
+            thermo: Thermo::Sie(20.0),
+            velocity: [0.3, 0.2, -0.1],
+        })
+        .unwrap();
+        sim.initialize().unwrap();
+        sim.advance_to(0.4, |_, _| true).unwrap();
+        let s = sim.running("t").unwrap();
+        let t = s.totals();
+        let (mass_in, momentum_in, energy_in) = s.crossing_total();
+        let (m0, e0) = (s.initial.mass, s.initial.total_energy());
+        let p0 = s.initial.total_momentum();
+        let mass = (t.mass - mass_in - m0) / m0;
+        let energy = (t.total_energy() - energy_in - s.energy_unbalanced_total() - e0) / e0;
+        // momentum on the scale of the initial mass moving at 1 m/s
+        let momentum: Vec<f64> = (0..3).map(|d| (t.total_momentum()[d] - momentum_in[d] - p0[d]) / m0).collect();
+        println!(
+            "low faces {lo:?}, {} cycles: mass out {:.3e} of the initial, energy change {:.3e}; with the ledger: \
+             mass {mass:.1e}, energy {energy:.1e}, momentum {momentum:?}",
+            s.cycle,
+            -mass_in / m0,
+            (t.total_energy() - e0) / e0,
+        );
+        assert!(-mass_in / m0 > 1e-2, "no mass left the box: {mass_in}");
+        assert!(mass.abs() < 1e-13, "mass balance {mass}");
+        assert!(energy.abs() < 1e-11, "energy balance {energy}");
+        if lo == BoundaryKind::Outflow {
+            assert!(momentum.iter().all(|m| m.abs() < 1e-11), "momentum balance {momentum:?}");
+        }
+    }
+}

@@ -550,6 +550,7 @@ fn run(args: RunArgs) -> Result<(), CelError> {
     let pool = sim.pool.as_ref().unwrap();
     let t = pool.install(|| s.totals());
     let absorbed = s.energy_absorbed_total();
+    let (mass_in, momentum_in, energy_in) = s.crossing_total();
     if !root {
         return Ok(());
     }
@@ -560,25 +561,24 @@ fn run(args: RunArgs) -> Result<(), CelError> {
         s.cycle,
         sim.wall_seconds,
         ncell as f64 * s.cycle as f64 / sim.wall_seconds.max(1e-12),
-        rel(t.mass, s.initial.mass),
-        rel(t.total_energy() + absorbed, s.initial.total_energy()),
+        rel(t.mass - mass_in, s.initial.mass),
+        rel(t.total_energy() + absorbed - energy_in, s.initial.total_energy()),
         dir.display()
     );
     if let Some(pc) = &s.projectile {
         let f = &pc.flight;
+        let (m0, m1) = (s.initial.total_momentum(), t.total_momentum());
+        let p0 = pc.share * pc.body.geometry.mass * cel3d::projectile::dot(pc.body.initial.velocity, f.dir);
+        let change = cel3d::projectile::dot([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir);
         eprintln!(
-            "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | total momentum along the flight changed by {:.2e} of the projectile's initial (open faces pass momentum out once waves reach them)",
+            "projectile: {:?} | depth of penetration {:.4} m | velocity {:.2} m/s | residual {:.2} m/s | stop/exit {:.4e} s | total momentum along the flight changed by {:.2e} of the projectile's initial, {:.2e} with what crossed the open faces taken off",
             f.status,
             f.depth_max,
             cel3d::projectile::dot(pc.body.state.velocity, f.dir),
             f.residual_velocity,
             f.stop_time,
-            {
-                let m0 = s.initial.total_momentum();
-                let m1 = t.total_momentum();
-                let p0 = pc.share * pc.body.geometry.mass * cel3d::projectile::dot(pc.body.initial.velocity, f.dir);
-                cel3d::projectile::dot([m1[0] - m0[0], m1[1] - m0[1], m1[2] - m0[2]], f.dir) / p0
-            }
+            change / p0,
+            (change - cel3d::projectile::dot(momentum_in, f.dir)) / p0,
         );
     }
     if ranks > 1 {

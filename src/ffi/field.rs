@@ -82,6 +82,22 @@ pub struct cel_summary {
     pub energy_error: f64,
     /// Last time step, s.
     pub dt: f64,
+    /// Mass that came in through the open (`outflow`, `non_reflecting`) faces over the run,
+    /// kg (negative: it went out).
+    pub mass_in: f64,
+    /// Momentum that came in through the open faces over the run (the ghost cells' impulse
+    /// on the face nodes included), kg m/s.
+    pub momentum_in: [f64; 3],
+    /// Energy that came in through the open faces over the run (the ghost cells' work on the
+    /// face nodes included), J.
+    pub energy_in: f64,
+    /// Energy the `non_reflecting` faces' dashpots took out over the run, J (>= 0).
+    pub energy_absorbed: f64,
+    /// (mass - mass_in - initial mass) / initial mass: zero to round-off.
+    pub mass_balance_error: f64,
+    /// (total energy - energy_in + energy_absorbed - initial) / initial: what the solver itself
+    /// created or lost.
+    pub energy_balance_error: f64,
 }
 
 /// Fills `*out` with the current totals (running state). Only the first `out->struct_size`
@@ -96,6 +112,9 @@ pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summ
         let pool = s.pool.as_ref().unwrap();
         let t = pool.install(|| solver.totals());
         let rel = |a: f64, b: f64| if b != 0.0 { (a - b) / b } else { a - b };
+        let (mass_in, momentum_in, energy_in) = pool.install(|| solver.crossing_total());
+        let absorbed = solver.energy_absorbed_total();
+        let e0 = solver.initial.total_energy();
         let sum = cel_summary {
             struct_size: size,
             time: solver.time,
@@ -108,6 +127,12 @@ pub unsafe extern "C" fn cel_sim_summary(sim: *const cel_sim, out: *mut cel_summ
             mass_error: rel(t.mass, solver.initial.mass),
             energy_error: rel(t.total_energy(), solver.initial.total_energy()),
             dt: solver.dt_last,
+            mass_in,
+            momentum_in,
+            energy_in,
+            energy_absorbed: absorbed,
+            mass_balance_error: rel(t.mass - mass_in, solver.initial.mass),
+            energy_balance_error: rel(t.total_energy() - energy_in + absorbed, e0),
         };
         // SAFETY: the caller declared `size` bytes at `out`.
         unsafe { super::write_sized(&sum, out, size) };

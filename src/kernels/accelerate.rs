@@ -20,6 +20,25 @@ pub struct Impedance<'a> {
     pub shear: &'a [f64],
 }
 
+/// What the node forces of a step are computed from: the cell state at the start of the
+/// Lagrangian step and the node velocities u0.
+pub struct NodeForces<'a> {
+    /// Cell mixture density, kg/m^3.
+    pub density: &'a [f64],
+    /// Cell pressure (predicted to the half step), Pa.
+    pub pressure: &'a [f64],
+    /// Artificial viscosity per axis, Pa.
+    pub viscosity: &'a [Vec<f64>; 3],
+    /// Deviatoric stress components (empty without strength), Pa.
+    pub stress: &'a [Vec<f64>],
+    /// Node velocities at the start of the step, m/s.
+    pub vel0: &'a [Vec<f64>; 3],
+    /// The hourglass control's cells and the void fraction, where it is on.
+    pub hourglass: Option<(&'a super::hourglass::Cells<'a>, &'a [f64])>,
+    /// What the dashpots of `non_reflecting` faces need.
+    pub impedance: Impedance<'a>,
+}
+
 /// Every cell around a node counts (`keep` of a node on no `non_reflecting` face).
 pub const ALL_CELLS: [[bool; 2]; 3] = [[true; 2]; 3];
 
@@ -192,19 +211,8 @@ fn chunk_stress(
 /// go in chunks ([`chunk_forces`]); symmetry planes then zero the normal component, and nodes
 /// on a `non_reflecting` face are replaced by [`absorbing_node`] (which reads only `vel0`).
 #[allow(clippy::too_many_arguments)]
-pub fn update(
-    grid: &Grid,
-    dt: f64,
-    density: &[f64],
-    pressure: &[f64],
-    q: &[Vec<f64>; 3],
-    stress: &[Vec<f64>],
-    vel0: &[Vec<f64>; 3],
-    vel1: &mut [Vec<f64>; 3],
-    bc: &Boundaries,
-    hourglass: Option<(&super::hourglass::Cells, &[f64])>,
-    impedance: &Impedance,
-) {
+pub fn update(grid: &Grid, dt: f64, forces: &NodeForces, vel1: &mut [Vec<f64>; 3], bc: &Boundaries) {
+    let NodeForces { density, pressure, viscosity: q, stress, vel0, hourglass, .. } = *forces;
     let [a, b, c] = vel1;
     let outs = [Out::new(a), Out::new(b), Out::new(c)];
     let g = crate::mesh::GHOST;
@@ -262,20 +270,7 @@ pub fn update(
                 let (first, last) = (nodes.start, nodes.end - 1);
                 for i in nodes.clone().filter(|&i| whole_row || i == first || i == last) {
                     if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
-                        let u = absorbing_node(
-                            grid,
-                            dt,
-                            density,
-                            pressure,
-                            q,
-                            stress,
-                            vel0,
-                            bc,
-                            hourglass,
-                            impedance,
-                            &keep,
-                            [i, j, k],
-                        );
+                        let u = absorbing_node(grid, dt, forces, bc, &keep, &dropped(&keep), [i, j, k]);
                         for (o, u) in outs.iter().zip(u) {
                             o.set(n0 + i, u);
                         }
@@ -288,7 +283,7 @@ pub fn update(
 
 /// The new velocity of a node on a `non_reflecting` face (Lysmer and Kuhlemeyer's viscous
 /// boundary): its mass, pressure, viscosity, deviatoric and hourglass forces come only from the
-/// cells inside (`keep`), as at a free surface, and each face it lies on adds the traction
+/// cells inside (`keep`), as at a free surface, and each face it lies on (`dashpot`) adds the traction
 /// -rho c_p u_n normal and -rho c_s u_t tangential to it over the node's quarter of the adjacent
 /// faces, rho and the speeds from the inner cell (c_p the eos kernel's longitudinal speed,
 /// c_s = sqrt(G / rho) with G the fraction-weighted shear modulus). The dashpot is taken at the
@@ -299,17 +294,13 @@ pub fn update(
 fn absorbing_node(
     grid: &Grid,
     dt: f64,
-    density: &[f64],
-    pressure: &[f64],
-    q: &[Vec<f64>; 3],
-    stress: &[Vec<f64>],
-    vel0: &[Vec<f64>; 3],
+    forces: &NodeForces,
     bc: &Boundaries,
-    hourglass: Option<(&super::hourglass::Cells, &[f64])>,
-    imp: &Impedance,
     keep: &[[bool; 2]; 3],
+    dashpot: &[[bool; 2]; 3],
     [i, j, k]: [usize; 3],
 ) -> [f64; 3] {
+    let NodeForces { density, pressure, viscosity: q, stress, vel0, hourglass, impedance: ref imp } = *forces;
     let g = crate::mesh::GHOST;
     let n = grid.n(i, j, k);
     let inside = |l: [usize; 3]| keep[0][l[0]] && keep[1][l[1]] && keep[2][l[2]];
@@ -350,7 +341,7 @@ fn absorbing_node(
             force[d] += hg[d];
         }
     }
-    let damping = damping(grid, density, imp, keep, [i, j, k], false);
+    let damping = damping(grid, density, imp, keep, dashpot, [i, j, k], false);
     let idx = [i, j, k];
     std::array::from_fn(|d| {
         let on_wall = |side: usize| {
@@ -375,6 +366,7 @@ fn damping(
     density: &[f64],
     imp: &Impedance,
     keep: &[[bool; 2]; 3],
+    dashpot: &[[bool; 2]; 3],
     [i, j, k]: [usize; 3],
     domain_only: bool,
 ) -> [f64; 3] {
@@ -383,7 +375,7 @@ fn damping(
     let inside = |l: [usize; 3]| keep[0][l[0]] && keep[1][l[1]] && keep[2][l[2]];
     let mut damping = [0.0; 3];
     for a in 0..3 {
-        for side in (0..2).filter(|&s| !keep[a][s]) {
+        for side in (0..2).filter(|&s| dashpot[a][s]) {
             for l in corners().filter(|&l| l[a] == 1 - side && inside(l)) {
                 let (ci, cj, ck) = (i - 1 + l[0], j - 1 + l[1], k - 1 + l[2]);
                 if !in_domain([ci, cj, ck]) {
@@ -411,13 +403,12 @@ fn damping(
 pub fn absorbed_work(
     grid: &Grid,
     dt: f64,
-    density: &[f64],
-    imp: &Impedance,
+    forces: &NodeForces,
     bc: &Boundaries,
-    vel0: &[Vec<f64>; 3],
     vel1: &[Vec<f64>; 3],
     acc: &mut crate::exact::ExactSum,
 ) {
+    let NodeForces { density, vel0, impedance: ref imp, .. } = *forces;
     let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
     let g = crate::mesh::GHOST;
     for a in 0..3 {
@@ -438,12 +429,92 @@ pub fn absorbed_work(
                         if earlier {
                             continue;
                         }
-                        let c = damping(grid, density, imp, &keep, [i, j, k], true);
+                        let c = damping(grid, density, imp, &keep, &dropped(&keep), [i, j, k], true);
                         let n = grid.n(i, j, k);
                         for d in 0..3 {
                             let mid = 0.5 * (vel0[d][n] + vel1[d][n]);
                             acc.add(dt * c[d] * mid * mid);
                         }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The layers `keep` leaves out (the `non_reflecting` faces a node lies on, for the dashpot).
+fn dropped(keep: &[[bool; 2]; 3]) -> [[bool; 2]; 3] {
+    keep.map(|k| k.map(|x| !x))
+}
+
+/// Momentum and energy the ghost cells of `outflow` faces gave the domain this step, added to
+/// `acc` (a [`super::crossing::Crossing`]: momentum per axis, kg m/s, and energy, J; into the
+/// domain positive). A node on such a face feels the ghosts' copied pressure and stress, and
+/// no cell's PdV or s:D work pays for that force. Over the nodes on outflow faces that this box
+/// owns (each once), with `u1` the velocity `update` gave and `u_in` the one the inside cells'
+/// forces alone give (as [`absorbing_node`] computes it, the dashpot of a `non_reflecting`
+/// face it also lies on included), the ghosts' impulse is m (u1 - u_in) and their work
+/// m (u1 - u_in) . (u0 + u1) / 2, m the node's mass inside the domain as the totals count it
+/// (half a node per symmetry plane). Call it before the contact changes `vel1`.
+#[allow(clippy::too_many_arguments)]
+pub fn ghost_exchange(
+    grid: &Grid,
+    dt: f64,
+    forces: &NodeForces,
+    bc: &Boundaries,
+    vel1: &[Vec<f64>; 3],
+    acc: &mut super::crossing::Crossing,
+) {
+    let NodeForces { density, vel0, .. } = *forces;
+    let g = crate::mesh::GHOST;
+    let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
+    let domain: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+    let on = |kind: BoundaryKind, d: usize, side: usize, idx: usize| {
+        bc[d][side] == kind && grid.at_domain_face(d, side) && idx == if side == 0 { g } else { g + grid.cells[d] }
+    };
+    for a in 0..3 {
+        for side in 0..2 {
+            if bc[a][side] != BoundaryKind::Outflow || !grid.at_domain_face(a, side) {
+                continue;
+            }
+            let mut r = owned.clone();
+            let plane = if side == 0 { g } else { g + grid.cells[a] };
+            r[a] = plane..plane + 1;
+            for k in r[2].clone() {
+                for j in r[1].clone() {
+                    for i in r[0].clone() {
+                        let idx = [i, j, k];
+                        // a node on several outflow faces counts on the first of them only
+                        if (0..3)
+                            .any(|b| (0..2).any(|s2| (b, s2) < (a, side) && on(BoundaryKind::Outflow, b, s2, idx[b])))
+                        {
+                            continue;
+                        }
+                        let mut keep = ALL_CELLS;
+                        let mut dashpot = [[false; 2]; 3];
+                        for b in 0..3 {
+                            for s2 in 0..2 {
+                                let nr = on(BoundaryKind::NonReflecting, b, s2, idx[b]);
+                                if nr || on(BoundaryKind::Outflow, b, s2, idx[b]) {
+                                    keep[b][s2] = false;
+                                }
+                                dashpot[b][s2] = nr;
+                            }
+                        }
+                        let u_in = absorbing_node(grid, dt, forces, bc, &keep, &dashpot, idx);
+                        let mut m = 0.0;
+                        super::cells_around(&domain, idx, |ci, cj, ck| {
+                            m += density[grid.c(ci, cj, ck)] * grid.volume(ci, cj, ck);
+                        });
+                        let m = 0.125 * m;
+                        let n = grid.n(i, j, k);
+                        let mut work = 0.0;
+                        for d in 0..3 {
+                            let impulse = m * (vel1[d][n] - u_in[d]);
+                            acc[1 + d].add(impulse);
+                            work += impulse * 0.5 * (vel0[d][n] + vel1[d][n]);
+                        }
+                        acc[super::crossing::ENERGY].add(work);
                     }
                 }
             }

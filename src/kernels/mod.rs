@@ -6,6 +6,7 @@ pub mod advec_cell;
 pub mod advec_mom;
 pub mod calc_dt;
 pub mod couple;
+pub mod crossing;
 pub mod eos;
 pub mod flux_calc;
 pub mod halo;
@@ -24,6 +25,26 @@ pub(crate) fn interior_plane(grid: &Grid, k: usize, mut f: impl FnMut(usize, usi
     for j in grid.irange(1) {
         for i in grid.irange(0) {
             f(i, j, k);
+        }
+    }
+}
+
+/// Calls `f(ci, cj, ck)` for each of the 8 cells around node (i, j, k) whose padded indices
+/// lie in `inside` (per axis; e.g. `Grid::domain_cells`, the cells a node's share in the
+/// totals counts), in (dk, dj, di) order.
+#[inline(always)]
+pub(crate) fn cells_around(
+    inside: &[std::ops::Range<usize>; 3],
+    [i, j, k]: [usize; 3],
+    mut f: impl FnMut(usize, usize, usize),
+) {
+    for ck in k - 1..=k {
+        for cj in j - 1..=j {
+            for ci in i - 1..=i {
+                if inside[0].contains(&ci) && inside[1].contains(&cj) && inside[2].contains(&ck) {
+                    f(ci, cj, ck);
+                }
+            }
         }
     }
 }

@@ -63,22 +63,15 @@ pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [Exact
         for j in owned[1].clone() {
             for i in owned[0].clone() {
                 let mut m = 0.0;
-                for dk in 0..2 {
-                    for dj in 0..2 {
-                        for di in 0..2 {
-                            let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
-                            if inside[0].contains(&ci) && inside[1].contains(&cj) && inside[2].contains(&ck) {
-                                let c = grid.c(ci, cj, ck);
-                                let v = grid.volume(ci, cj, ck);
-                                for mf in mats {
-                                    if !mf.is_void() {
-                                        m += mf.vf_at(c) * mf.density[c] * v;
-                                    }
-                                }
-                            }
+                super::cells_around(&inside, [i, j, k], |ci, cj, ck| {
+                    let c = grid.c(ci, cj, ck);
+                    let v = grid.volume(ci, cj, ck);
+                    for mf in mats {
+                        if !mf.is_void() {
+                            m += mf.vf_at(c) * mf.density[c] * v;
                         }
                     }
-                }
+                });
                 m *= 0.125;
                 let n = grid.n(i, j, k);
                 let u = [vel[0][n], vel[1][n], vel[2][n]];
