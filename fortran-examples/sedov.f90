@@ -75,6 +75,10 @@ program sedov
   if (abs(s1%mass_error) > 1d-12) stop 4
   if (abs(s1%energy_error) > 5d-3) stop 5
   if (abs(r_shock - 1d0) > 2 * h) stop 6
+  ! every face is a symmetry plane: nothing crosses, so the balances are the plain changes (this
+  ! also checks that the Fortran type matches cel_summary's layout to its last field)
+  if (s1%mass_in /= 0 .or. any(s1%momentum_in /= 0) .or. s1%energy_in /= 0 .or. s1%energy_absorbed /= 0) stop 11
+  if (s1%mass_balance_error /= s1%mass_error .or. s1%energy_balance_error /= s1%energy_error) stop 12
 contains
   subroutine check(status, what)
     integer(c_int32_t), intent(in) :: status

@@ -181,7 +181,7 @@ pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) 
     let (hi_open, _) = node_faces(grid, bc, dir, r.end - 1);
     let a = if lo_open { r.start + 1 } else { r.start };
     let b = if hi_open { r.end - 2 } else { r.end - 1 };
-    if r.end < r.start + 2 || a > b {
+    if a > b {
         return acc;
     }
     // a run's end on a symmetry plane passes nothing; one at an internal face passes what the
