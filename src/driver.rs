@@ -152,7 +152,7 @@ pub struct Solver {
     /// plane. The dashpots' share is `energy_absorbed`, not this.
     pub crossing: crate::kernels::crossing::Crossing,
     /// Scratch: the open faces' node velocities before a remap sweep.
-    pub crossing_saved: Vec<[f64; 3]>,
+    pub crossing_saved: crossing::Saved,
     /// The rigid projectile, if the scene has one.
     pub projectile: Option<crate::projectile::Coupled>,
     /// The rebar particles, if the scene has bars.

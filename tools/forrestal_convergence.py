@@ -30,6 +30,9 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.path.join(ROOT, "target", "release", "cel3d")
 # Forrestal equation (S = 82.6 fc^-0.544, N* from CRH 3, crater 4a), docs/VALIDATION.md table
 REFERENCE = {"139.3": 0.156, "200.0": 0.240, "250.0": 0.330, "283.7": 0.401, "336.6": 0.529, "378.6": 0.643}
+# the same equation with the static resistance the hjc-23mpa model itself has in the
+# cavity-expansion test (R = 169.7 MPa instead of S fc): what the model alone implies
+MODEL = {"139.3": 0.238, "200.0": 0.404, "250.0": 0.582, "283.7": 0.720, "336.6": 0.966, "378.6": 1.182}
 
 
 def run(v, h, out, reuse):
@@ -79,8 +82,9 @@ def main():
     jobs = [(v, h) for h in cells for v in vels]
     with ThreadPoolExecutor(a.parallel) as pool:
         results = dict(zip(jobs, pool.map(lambda j: run(j[0], j[1], a.out, a.reuse), jobs)))
-    print("| V0 (m/s) | cell (m) | depth (m) | Forrestal eq. (m) | error | cells | cycles | wall (s) | energy balance |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| V0 (m/s) | cell (m) | depth (m) | Forrestal eq. (m) | error | model-implied (m) | error | cells | cycles | "
+          "wall (s) | energy balance |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     series = {}
     for v in vels:
         for h in cells:
@@ -88,7 +92,10 @@ def main():
             d = s["projectile"]["depth_of_penetration_m"]
             ref = REFERENCE.get(v)
             err = f"{100 * (d / ref - 1):+.1f}%" if ref else "-"
-            print(f"| {v} | {h} | {d:.4f} | {ref} | {err} | {s['cells']} | {s['cycles']} | {s['wall_seconds']:.0f} | "
+            mod = MODEL.get(v)
+            err_mod = f"{100 * (d / mod - 1):+.1f}%" if mod else "-"
+            print(f"| {v} | {h} | {d:.4f} | {ref} | {err} | {mod} | {err_mod} | {s['cells']} | {s['cycles']} | "
+                  f"{s['wall_seconds']:.0f} | "
                   f"{100 * s['energy_relative_error']:+.3f}% |")
             series.setdefault(v, []).append((h, d, s["wall_seconds"]))
     for v, pts in series.items():
@@ -100,12 +107,14 @@ def main():
                       "shrink monotonically: no observed order")
             else:
                 ref = REFERENCE.get(v)
-                tail = f" ({100 * (d_inf / ref - 1):+.1f}% from the Forrestal equation)" if ref else ""
+                tail = f" ({100 * (d_inf / ref - 1):+.1f}% from the Forrestal equation" if ref else " ("
+                tail += f", {100 * (d_inf / MODEL[v] - 1):+.1f}% from the model-implied depth)" if v in MODEL else ")"
                 print(f"{v} m/s: observed order {p:.2f}, Richardson-extrapolated depth {d_inf:.4f} m{tail}")
     try:
         import matplotlib
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        import matplotlib.ticker
     except ImportError:
         print("matplotlib not found: no plot", file=sys.stderr)
         return
@@ -114,17 +123,20 @@ def main():
         hs, ds, ws = zip(*pts)
         line, = ax1.plot([1e3 * h for h in hs], ds, "o-", label=f"{v} m/s")
         ax2.plot(ws, ds, "o-", color=line.get_color(), label=f"{v} m/s")
-        if v in REFERENCE:
-            for ax in (ax1, ax2):
+        for ax in (ax1, ax2):
+            if v in REFERENCE:
                 ax.axhline(REFERENCE[v], color=line.get_color(), ls=":", lw=1)
+            if v in MODEL:
+                ax.axhline(MODEL[v], color=line.get_color(), ls="--", lw=1)
     ax1.set_xlabel("cell size along the path (mm)")
     ax1.invert_xaxis()
     ax2.set_xscale("log")
+    ax2.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax2.set_xlabel("stepping wall time, one thread (s)")
     for ax in (ax1, ax2):
         ax.set_ylabel("depth of penetration (m)")
         ax.grid(alpha=0.3)
-        ax.legend(title="dotted: Forrestal equation", fontsize=8)
+        ax.legend(title="dotted: Forrestal equation\ndashed: the model's own R", fontsize=8, title_fontsize=8)
     fig.suptitle("Forrestal 2003 shots, hjc-23mpa, quarter model: depth against resolution and cost")
     fig.tight_layout()
     fig.savefig(a.plot, dpi=110)

@@ -480,44 +480,51 @@ pub fn ghost_exchange(
             let mut r = owned.clone();
             let plane = if side == 0 { g } else { g + grid.cells[a] };
             r[a] = plane..plane + 1;
-            for k in r[2].clone() {
-                for j in r[1].clone() {
-                    for i in r[0].clone() {
-                        let idx = [i, j, k];
-                        // a node on several outflow faces counts on the first of them only
-                        if (0..3)
-                            .any(|b| (0..2).any(|s2| (b, s2) < (a, side) && on(BoundaryKind::Outflow, b, s2, idx[b])))
-                        {
-                            continue;
-                        }
-                        let mut keep = ALL_CELLS;
-                        let mut dashpot = [[false; 2]; 3];
-                        for b in 0..3 {
-                            for s2 in 0..2 {
-                                let nr = on(BoundaryKind::NonReflecting, b, s2, idx[b]);
-                                if nr || on(BoundaryKind::Outflow, b, s2, idx[b]) {
-                                    keep[b][s2] = false;
-                                }
-                                dashpot[b][s2] = nr;
+            // in parallel over the plane's outer axis (exact sums: the same bits for any split)
+            let outer = if a == 2 { 1 } else { 2 };
+            let part = crate::par::plane_exact_sums::<5, _>(r[outer].clone(), |x, acc| {
+                let mut r = r.clone();
+                r[outer] = x..x + 1;
+                for k in r[2].clone() {
+                    for j in r[1].clone() {
+                        for i in r[0].clone() {
+                            let idx = [i, j, k];
+                            // a node on several outflow faces counts on the first of them only
+                            if (0..3).any(|b| {
+                                (0..2).any(|s2| (b, s2) < (a, side) && on(BoundaryKind::Outflow, b, s2, idx[b]))
+                            }) {
+                                continue;
                             }
+                            let mut keep = ALL_CELLS;
+                            let mut dashpot = [[false; 2]; 3];
+                            for b in 0..3 {
+                                for s2 in 0..2 {
+                                    let nr = on(BoundaryKind::NonReflecting, b, s2, idx[b]);
+                                    if nr || on(BoundaryKind::Outflow, b, s2, idx[b]) {
+                                        keep[b][s2] = false;
+                                    }
+                                    dashpot[b][s2] = nr;
+                                }
+                            }
+                            let u_in = absorbing_node(grid, dt, forces, bc, &keep, &dashpot, idx);
+                            let mut m = 0.0;
+                            super::cells_around(&domain, idx, |ci, cj, ck| {
+                                m += density[grid.c(ci, cj, ck)] * grid.volume(ci, cj, ck);
+                            });
+                            let m = 0.125 * m;
+                            let n = grid.n(i, j, k);
+                            let mut work = 0.0;
+                            for d in 0..3 {
+                                let impulse = m * (vel1[d][n] - u_in[d]);
+                                acc[1 + d].add(impulse);
+                                work += impulse * 0.5 * (vel0[d][n] + vel1[d][n]);
+                            }
+                            acc[super::crossing::ENERGY].add(work);
                         }
-                        let u_in = absorbing_node(grid, dt, forces, bc, &keep, &dashpot, idx);
-                        let mut m = 0.0;
-                        super::cells_around(&domain, idx, |ci, cj, ck| {
-                            m += density[grid.c(ci, cj, ck)] * grid.volume(ci, cj, ck);
-                        });
-                        let m = 0.125 * m;
-                        let n = grid.n(i, j, k);
-                        let mut work = 0.0;
-                        for d in 0..3 {
-                            let impulse = m * (vel1[d][n] - u_in[d]);
-                            acc[1 + d].add(impulse);
-                            work += impulse * 0.5 * (vel0[d][n] + vel1[d][n]);
-                        }
-                        acc[super::crossing::ENERGY].add(work);
                     }
                 }
-            }
+            });
+            super::crossing::merge(acc, &part);
         }
     }
 }

@@ -20,6 +20,8 @@ use crate::exact::ExactSum;
 use crate::fields::MaterialFields;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::{GHOST, Grid};
+use crate::par::plane_exact_sums;
+use rayon::prelude::*;
 
 /// Into the domain through its open faces, summed exactly: mass (kg), momentum per axis
 /// (kg m/s) and energy (J), in that order.
@@ -66,34 +68,41 @@ pub fn any_open(grid: &Grid, bc: &Boundaries) -> bool {
     (0..3).any(|d| (0..2).any(|s| open_face(grid, bc, d, s)))
 }
 
-/// Calls `f(i, j, k)` for every owned node on an open face, each once, in a fixed order.
-fn open_nodes(grid: &Grid, bc: &Boundaries, mut f: impl FnMut(usize, usize, usize)) {
+/// Calls `f(i, j, k)` for every owned node of plane `k` on an open face, each once, in a fixed
+/// order.
+fn open_nodes(grid: &Grid, bc: &Boundaries, k: usize, mut f: impl FnMut(usize, usize, usize)) {
     let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
     let on_open = |d: usize, idx: usize| node_faces(grid, bc, d, idx).0;
-    for k in owned[2].clone() {
-        for j in owned[1].clone() {
-            if on_open(1, j) || on_open(2, k) {
-                for i in owned[0].clone() {
-                    f(i, j, k);
-                }
-            } else {
-                for i in [owned[0].start, owned[0].end - 1] {
-                    if on_open(0, i) {
-                        f(i, j, k);
-                    }
-                }
+    let (first, last) = (owned[0].start, owned[0].end - 1);
+    let ends: &[usize] = if first == last { &[first][..] } else { &[first, last][..] };
+    for j in owned[1].clone() {
+        if on_open(1, j) || on_open(2, k) {
+            for i in owned[0].clone() {
+                f(i, j, k);
+            }
+        } else {
+            // the row's ends (once each, also when the box is one node wide)
+            for &i in ends.iter().filter(|&&i| on_open(0, i)) {
+                f(i, j, k);
             }
         }
     }
 }
 
-/// Records the velocities of the open faces' nodes before a sweep (`saved` is reused: no
-/// allocation once it has grown).
-pub fn before_sweep(grid: &Grid, bc: &Boundaries, vel: &[Vec<f64>; 3], saved: &mut Vec<[f64; 3]>) {
-    saved.clear();
-    open_nodes(grid, bc, |i, j, k| {
-        let n = grid.n(i, j, k);
-        saved.push([vel[0][n], vel[1][n], vel[2][n]]);
+/// The open faces' node velocities before a sweep, one list per owned node plane (reused: no
+/// allocation once they have grown).
+pub type Saved = Vec<Vec<[f64; 3]>>;
+
+/// Records the velocities of the open faces' nodes before a sweep, plane by plane in parallel.
+pub fn before_sweep(grid: &Grid, bc: &Boundaries, vel: &[Vec<f64>; 3], saved: &mut Saved) {
+    let planes = grid.owned_nodes(2);
+    saved.resize_with(planes.len(), Vec::new);
+    saved.par_iter_mut().zip(planes.into_par_iter()).for_each(|(plane, k)| {
+        plane.clear();
+        open_nodes(grid, bc, k, |i, j, k| {
+            let n = grid.n(i, j, k);
+            plane.push([vel[0][n], vel[1][n], vel[2][n]]);
+        });
     });
 }
 
@@ -123,11 +132,21 @@ pub struct Sweep<'a> {
 
 /// What crossed the open faces in a finished sweep, given the velocities `saved` by
 /// [`before_sweep`]: into the domain positive.
-pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) -> Crossing {
-    let mut acc = none();
+pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &Saved) -> Crossing {
     let dir = s.dir;
-    let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
-    let ns = grid.nstride()[dir];
+    let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
+    let k0 = owned[2].start;
+    let mut acc = plane_exact_sums::<5, _>(owned[2].clone(), |k, acc| {
+        open_face_nodes(grid, bc, s, k, &saved[k - k0], acc);
+        if dir != 2 {
+            runs(grid, bc, s, |q| q == k, acc);
+        }
+    });
+    if dir == 2 {
+        // the runs go along z: split them by y instead
+        let by_y = plane_exact_sums::<5, _>(owned[1].clone(), |j, acc| runs(grid, bc, s, |q| q == j, acc));
+        merge(&mut acc, &by_y);
+    }
     // cells: material mass and internal energy through the open dir-faces
     let t: Vec<usize> = (0..3).filter(|&d| d != dir).collect();
     for side in (0..2).filter(|&side| open_face(grid, bc, dir, side)) {
@@ -150,9 +169,15 @@ pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) 
             }
         }
     }
-    // nodes on open faces: their own change
+    acc
+}
+
+/// The own change of the open faces' nodes in plane `k` (`saved`: their velocities before).
+fn open_face_nodes(grid: &Grid, bc: &Boundaries, s: &Sweep, k: usize, saved: &[[f64; 3]], acc: &mut Crossing) {
+    let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+    let ns = grid.nstride()[s.dir];
     let mut next = saved.iter();
-    open_nodes(grid, bc, |i, j, k| {
+    open_nodes(grid, bc, k, |i, j, k| {
         let u0 = next.next().expect("the same nodes as before_sweep");
         let n = grid.n(i, j, k);
         let (mut m_post, mut m_pre) = (0.0, 0.0);
@@ -174,7 +199,13 @@ pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) 
         let share = if s.mass_post[n] > 0.0 { m_post / s.mass_post[n] } else { 0.0 };
         acc[ENERGY].add(0.5 * m_post * ke1 - 0.5 * m_pre * ke0 + share * s.kinetic_defect[n]);
     });
-    // runs of inside nodes along dir: the fluxes through their end links
+}
+
+/// The fluxes through the end links of the runs of inside nodes along the sweep axis, for the
+/// rows whose outer transverse index passes `pick` (z for the x and y sweeps, y for z).
+fn runs(grid: &Grid, bc: &Boundaries, s: &Sweep, pick: impl Fn(usize) -> bool, acc: &mut Crossing) {
+    let dir = s.dir;
+    let t: Vec<usize> = (0..3).filter(|&d| d != dir).collect();
     let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
     let r = owned[dir].clone();
     let (lo_open, _) = node_faces(grid, bc, dir, r.start);
@@ -182,13 +213,13 @@ pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) 
     let a = if lo_open { r.start + 1 } else { r.start };
     let b = if hi_open { r.end - 2 } else { r.end - 1 };
     if a > b {
-        return acc;
+        return;
     }
     // a run's end on a symmetry plane passes nothing; one at an internal face passes what the
     // neighbouring box's run takes (the exact sums cancel)
     let lo_link = !node_faces(grid, bc, dir, a).1;
     let hi_link = !node_faces(grid, bc, dir, b).1;
-    for q in owned[t[1]].clone() {
+    for q in owned[t[1]].clone().filter(|&q| pick(q)) {
         let (q_open, q_sym) = node_faces(grid, bc, t[1], q);
         if q_open {
             continue;
@@ -218,5 +249,4 @@ pub fn after_sweep(grid: &Grid, bc: &Boundaries, s: &Sweep, saved: &[[f64; 3]]) 
             }
         }
     }
-    acc
 }
