@@ -515,7 +515,7 @@ impl Solver {
         let mut remaining = [true; 3];
         for &dir in &order {
             timed!(self, 8, self.halo_materials());
-            let open = crossing::any_open(&self.grid, &self.edges.bc);
+            let open = crossing::any_open(&self.edges.bc);
             if open {
                 crossing::before_sweep(&self.grid, &self.edges.bc, &self.fields.velocity1, &mut self.crossing_saved);
             }

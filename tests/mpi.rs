@@ -177,6 +177,31 @@ fn sedov_octant_is_bitwise_identical_on_1_to_4_ranks() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// The open faces' ledger on boxes that touch no open face: the Sedov octant with its x_hi face
+/// `outflow` (a warm background so that the blast carries gas out), split along x so that the
+/// low boxes touch only symmetry planes. Their runs' links at the internal faces must cancel the
+/// neighbours' (`kernels::crossing::any_open`), so `through_open_faces` and the energy balance in
+/// summary.json come out with the same bits as on one rank (the balance is 0 there).
+#[test]
+fn open_face_ledger_is_bitwise_identical_when_boxes_miss_the_open_face() {
+    let dir = scratch("open_face");
+    let s = scene(
+        &dir,
+        "scenes/verification/sedov.toml",
+        &[
+            ("cells = 64", "cells = 16"),
+            ("default = \"symmetry\"", "default = \"symmetry\"\nx_hi = \"outflow\""),
+            ("sie = 0.0", "sie = 1.0"),
+            ("energy = 0.106384", "energy = 0.5"),
+            ("end_time = 1.0", "end_time = 0.6"),
+        ],
+    );
+    compare("sedov with an outflow x_hi", &s, &dir, &[], &[(2, 1, Some("2x1x1")), (4, 1, Some("4x1x1"))]);
+    let energy = summary(&dir.join("np1"))["energy_relative_error"].as_f64().unwrap();
+    assert!(energy.abs() < 1e-12, "single-rank balance with the ledger {energy}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn taylor_bar_is_bitwise_identical_for_every_split() {
     let dir = scratch("taylor");

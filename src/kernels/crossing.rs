@@ -63,9 +63,10 @@ fn node_faces(grid: &Grid, bc: &Boundaries, d: usize, idx: usize) -> (bool, bool
     (open, !open)
 }
 
-/// True when any open face exists on this box.
-pub fn any_open(grid: &Grid, bc: &Boundaries) -> bool {
-    (0..3).any(|d| (0..2).any(|s| open_face(grid, bc, d, s)))
+/// True when the domain has an open face. Every box then does the sweep's sums, also one that
+/// touches none: its runs' links at internal faces cancel its neighbours'.
+pub fn any_open(bc: &Boundaries) -> bool {
+    bc.iter().flatten().any(|&k| k != BoundaryKind::Symmetry)
 }
 
 /// Calls `f(i, j, k)` for every owned node of plane `k` on an open face, each once, in a fixed
