@@ -267,8 +267,7 @@ pub fn update(grid: &Grid, dt: f64, forces: &NodeForces, vel1: &mut [Vec<f64>; 3
             if absorbing {
                 let whole_row =
                     on_face(BoundaryKind::NonReflecting, 1, j) || on_face(BoundaryKind::NonReflecting, 2, k);
-                let (first, last) = (nodes.start, nodes.end - 1);
-                for i in nodes.clone().filter(|&i| whole_row || i == first || i == last) {
+                for i in super::row_face_nodes(nodes.clone(), whole_row) {
                     if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
                         let u = absorbing_node(grid, dt, forces, bc, &keep, &dropped(&keep), [i, j, k]);
                         for (o, u) in outs.iter().zip(u) {

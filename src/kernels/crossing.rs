@@ -74,18 +74,10 @@ pub fn any_open(bc: &Boundaries) -> bool {
 fn open_nodes(grid: &Grid, bc: &Boundaries, k: usize, mut f: impl FnMut(usize, usize, usize)) {
     let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
     let on_open = |d: usize, idx: usize| node_faces(grid, bc, d, idx).0;
-    let (first, last) = (owned[0].start, owned[0].end - 1);
-    let ends: &[usize] = if first == last { &[first][..] } else { &[first, last][..] };
     for j in owned[1].clone() {
-        if on_open(1, j) || on_open(2, k) {
-            for i in owned[0].clone() {
-                f(i, j, k);
-            }
-        } else {
-            // the row's ends (once each, also when the box is one node wide)
-            for &i in ends.iter().filter(|&&i| on_open(0, i)) {
-                f(i, j, k);
-            }
+        let whole = on_open(1, j) || on_open(2, k);
+        for i in super::row_face_nodes(owned[0].clone(), whole).filter(|&i| whole || on_open(0, i)) {
+            f(i, j, k);
         }
     }
 }

@@ -49,6 +49,16 @@ pub(crate) fn cells_around(
     }
 }
 
+/// The node indices of a row that can lie on a face across it: the whole row `r` when `whole`
+/// (the row lies in such a face), else its two ends, each once (one when the row is one node).
+#[inline]
+pub(crate) fn row_face_nodes(r: std::ops::Range<usize>, whole: bool) -> impl Iterator<Item = usize> {
+    let (first, last) = (r.start, r.end - 1);
+    let ends = [first, last].into_iter().take(if first == last { 1 } else { 2 });
+    let (all, ends) = if whole { (Some(r), None) } else { (None, Some(ends)) };
+    all.into_iter().flatten().chain(ends.into_iter().flatten())
+}
+
 /// Average of the `d`-component of node velocity over the 4 nodes of the `d`-face of cell
 /// `(i,j,k)` at its low side (node plane `i` for d = 0).
 #[inline(always)]
