@@ -407,6 +407,8 @@ impl Solver {
         let (g, edges) = (&self.grid, &self.edges);
         let bc = &edges.bc;
         let f = &mut self.fields;
+        // the half-step pressures live in the mass face fluxes, dead until the remap
+        f.swap_pressure_loan();
         timed!(self, 3, {
             let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
             pdv::predict(g, dt, &self.models, &mut f.mats, occ, &f.velocity0, &f.viscosity, &mut f.pressure);
@@ -504,6 +506,7 @@ impl Solver {
             if self.controls.pressure_relaxation && pdv::relaxation_applies(&self.models, &f.mats) {
                 pdv::relax_pressures(g, &self.models, &mut f.mats, &f.volume_flux);
             }
+            f.swap_pressure_loan();
         });
         if self.strengths.iter().any(|s| matches!(s, crate::materials::Strength::Hjc(_))) {
             timed!(self, 9, strength::compaction(g, &self.strengths, &mut f.mats));
@@ -513,6 +516,8 @@ impl Solver {
     fn remap(&mut self) {
         let order: [usize; 3] = if self.cycle % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] };
         let mut remaining = [true; 3];
+        // the cell work arrays live in the mixture stress, dead until `update_eos`
+        self.fields.swap_cell_loan();
         for &dir in &order {
             timed!(self, 8, self.halo_materials());
             let open = crossing::any_open(&self.edges.bc);
@@ -551,6 +556,8 @@ impl Solver {
                 );
                 halo::refresh(g, &mut f.cell_mass, CELL, halo::EVEN, edges);
                 halo::refresh(g, &mut f.mass_flux, face(dir), halo::odd(dir), edges);
+                // the extra quantities' face fluxes are read; the momentum work lives in them
+                f.swap_momentum_loan();
             });
             timed!(self, 8, self.halo_velocity(true));
             timed!(self, 7, {
@@ -604,9 +611,11 @@ impl Solver {
                     let x = crossing::after_sweep(g, bc, &sweep, &self.crossing_saved);
                     crossing::merge(&mut self.crossing, &x);
                 }
+                f.swap_momentum_loan();
             });
             remaining[dir] = false;
         }
+        self.fields.swap_cell_loan();
         self.halo_velocity(true);
         self.exchange_masses();
     }

@@ -21,7 +21,8 @@ pub struct MaterialFields {
     pub extra: Vec<Vec<f64>>,
     /// Work array of the Lagrangian phase: the material's half-step pressure (Pa) from the PdV
     /// predictor, which the corrector's work uses, so the work matches the forces whatever the
-    /// kernels between them change; empty for void.
+    /// kernels between them change. It lives in the material's mass face flux
+    /// (`Fields::swap_pressure_loan`), so it is empty outside the Lagrangian phase (and for void).
     pub half_pressure: Vec<f64>,
     /// Carried by rebar particles (`kernels::particles`): not advected, its cell state written
     /// from the particles every step, and its pressure keeps tension in cells with void (the
@@ -111,6 +112,24 @@ pub struct Fields {
     pub kinetic_flux: Vec<f64>,
     /// Remap work: kinetic energy lost by the momentum remap at each node, J.
     pub kinetic_defect: Vec<f64>,
+    /// How many of the momentum remap's 8 work arrays (`momentum_work` order) live in the
+    /// strength materials' extra-quantity face fluxes (`swap_momentum_loan`); those are not
+    /// allocated on their own.
+    pub momentum_lent: usize,
+    /// True when the remap's cell work arrays (pre/post volume, cell mass) live in the mixture
+    /// stress arrays (`swap_cell_loan`); then they are not allocated on their own.
+    pub cells_lent: bool,
+}
+
+/// Number of momentum-remap work arrays (`Fields::swap_momentum_loan`).
+const MOMENTUM_WORK: usize = 8;
+/// Number of remap cell work arrays (`Fields::swap_cell_loan`).
+const CELL_WORK: usize = 3;
+
+/// How many momentum-remap work arrays the extra-quantity face fluxes of these materials hold.
+fn momentum_lendable(materials: &[Material]) -> usize {
+    let donors: usize = materials.iter().filter(|m| m.has_strength()).map(Material::extra_count).sum();
+    donors.min(MOMENTUM_WORK)
 }
 
 /// Bytes one cell costs for a scene with these materials (used before allocating).
@@ -120,14 +139,17 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
     for m in materials {
         let state = if m.is_void() { 0 } else { 2 } + m.extra_count();
         let vf = usize::from(multi);
-        per += (state + vf) * 2; // state + face fluxes
-        per += usize::from(!m.is_void()); // half-step pressure
+        per += (state + vf) * 2; // state + face fluxes (the half-step pressure lives in the
+        // mass flux, `Fields::swap_pressure_loan`)
     }
     // cell: density, pressure, sound speed, 3 viscosity, pre/post volume, cell mass = 9
     // node/face: 6 velocity, 3 volume flux, mass flux, node flux, 2 node mass, 3 momentum flux,
     // kinetic flux, kinetic defect = 18
-    let stress = if materials.iter().any(|m| m.has_strength()) { 6 } else { 0 };
-    (per + 9 + 18 + stress) * std::mem::size_of::<f64>()
+    let strength = materials.iter().any(|m| m.has_strength());
+    let stress = if strength { 6 } else { 0 };
+    // the remap's work arrays that live in arrays dead during it (`Fields::swap_*_loan`)
+    let lent = momentum_lendable(materials) + if strength { CELL_WORK } else { 0 };
+    (per + 9 + 18 + stress - lent) * std::mem::size_of::<f64>()
 }
 
 fn alloc(n: usize, what: &str) -> Result<Vec<f64>> {
@@ -156,7 +178,6 @@ impl Fields {
             if !m.is_void() {
                 mf.density = alloc(nc, "density")?;
                 mf.sie = alloc(nc, "internal energy")?;
-                mf.half_pressure = alloc(nc, "half-step pressure")?;
                 fl.mass = alloc(nn, "mass flux")?;
                 fl.energy = alloc(nn, "energy flux")?;
             }
@@ -182,17 +203,151 @@ impl Fields {
             f.velocity0[d] = alloc(nn, "velocity")?;
             f.velocity1[d] = alloc(nn, "velocity")?;
             f.volume_flux[d] = alloc(nn, "volume flux")?;
-            f.momentum_flux[d] = alloc(nn, "momentum flux")?;
         }
-        f.pre_volume = alloc(nc, "pre volume")?;
-        f.post_volume = alloc(nc, "post volume")?;
-        f.cell_mass = alloc(nc, "cell mass")?;
         f.mass_flux = alloc(nn, "mass flux")?;
-        f.node_flux = alloc(nn, "node flux")?;
-        f.node_mass_pre = alloc(nn, "node mass")?;
-        f.node_mass_post = alloc(nn, "node mass")?;
-        f.kinetic_flux = alloc(nn, "kinetic flux")?;
-        f.kinetic_defect = alloc(nn, "kinetic defect")?;
+        f.cells_lent = !f.stress.is_empty();
+        if !f.cells_lent {
+            f.pre_volume = alloc(nc, "pre volume")?;
+            f.post_volume = alloc(nc, "post volume")?;
+            f.cell_mass = alloc(nc, "cell mass")?;
+        }
+        f.momentum_lent = momentum_lendable(materials);
+        let lent = f.momentum_lent;
+        for w in f.momentum_work().0.into_iter().skip(lent) {
+            *w = alloc(nn, "momentum remap work")?;
+        }
         Ok(f)
+    }
+
+    /// The momentum remap's work arrays (node flux, node mass before and after, the three
+    /// momentum fluxes, the kinetic energy flux and defect), and the face fluxes beside them.
+    fn momentum_work(&mut self) -> ([&mut Vec<f64>; MOMENTUM_WORK], &mut [MaterialFlux]) {
+        let Fields {
+            mat_flux,
+            node_flux,
+            node_mass_pre,
+            node_mass_post,
+            momentum_flux: [m0, m1, m2],
+            kinetic_flux,
+            kinetic_defect,
+            ..
+        } = self;
+        ([node_flux, node_mass_pre, node_mass_post, m0, m1, m2, kinetic_flux, kinetic_defect], mat_flux)
+    }
+
+    /// Swaps the momentum remap's lent work arrays with the extra-quantity face fluxes that hold
+    /// them (the first `momentum_lent`, in material and quantity order). It is its own inverse:
+    /// the remap calls it after `advec_cell::update` (the last reader of those fluxes in a
+    /// sweep) and again after the sweep's last reader of the momentum work; the next sweep's
+    /// `advec_cell::fluxes` writes the fluxes afresh. Each kernel writes what it reads within
+    /// the sweep, so nothing is carried from one use of the storage to the other. Swapping
+    /// moves the vectors' pointers, not their contents.
+    pub fn swap_momentum_loan(&mut self) {
+        let lent = self.momentum_lent;
+        let (work, mat_flux) = self.momentum_work();
+        let donors = mat_flux.iter_mut().flat_map(|fl| fl.extra.iter_mut());
+        for (w, d) in work.into_iter().zip(donors).take(lent) {
+            std::mem::swap(w, d);
+        }
+    }
+
+    /// Swaps each material's half-step pressure with its mass face flux (the mass flux arrays
+    /// are node arrays, longer than a cell array). Its own inverse: the Lagrangian phase calls it
+    /// before `pdv::predict`, which writes the half-step pressure, and after `pdv::correct`, its
+    /// last reader; the remap writes the mass fluxes afresh in every sweep.
+    pub fn swap_pressure_loan(&mut self) {
+        for (mf, fl) in self.mats.iter_mut().zip(&mut self.mat_flux) {
+            if !mf.is_void() {
+                std::mem::swap(&mut mf.half_pressure, &mut fl.mass);
+            }
+        }
+    }
+
+    /// Swaps the remap's cell work arrays (pre/post volume, cell mass) with the first three
+    /// mixture stress arrays when `cells_lent`. Its own inverse: the remap calls it before its
+    /// first sweep and after its last. The mixture stress is dead in between (accelerate has
+    /// read it; `update_eos` writes it afresh at the end of the cycle, before any reader).
+    pub fn swap_cell_loan(&mut self) {
+        if !self.cells_lent {
+            return;
+        }
+        let [s0, s1, s2, ..] = &mut self.stress[..] else { unreachable!("six stress arrays") };
+        std::mem::swap(&mut self.pre_volume, s0);
+        std::mem::swap(&mut self.post_volume, s1);
+        std::mem::swap(&mut self.cell_mass, s2);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::materials::Material;
+    use crate::mesh::{Axis, Grid};
+
+    /// Arrays a `Fields` holds between steps (none of them lent out), each counted once.
+    fn arrays(f: &Fields) -> usize {
+        let mut n = 0;
+        let mut count = |v: &Vec<f64>| n += usize::from(!v.is_empty());
+        for (m, fl) in f.mats.iter().zip(&f.mat_flux) {
+            [&m.vf, &m.density, &m.sie, &m.half_pressure].into_iter().chain(&m.extra).for_each(&mut count);
+            [&fl.volume, &fl.mass, &fl.energy].into_iter().chain(&fl.extra).for_each(&mut count);
+        }
+        f.stress.iter().for_each(&mut count);
+        [
+            &f.density,
+            &f.pressure,
+            &f.sound_speed,
+            &f.pre_volume,
+            &f.post_volume,
+            &f.cell_mass,
+            &f.mass_flux,
+            &f.node_flux,
+        ]
+        .into_iter()
+        .chain([&f.node_mass_pre, &f.node_mass_post, &f.kinetic_flux, &f.kinetic_defect])
+        .chain(f.viscosity.iter().chain(&f.velocity0).chain(&f.velocity1).chain(&f.volume_flux).chain(&f.momentum_flux))
+        .for_each(&mut count);
+        n
+    }
+
+    /// `bytes_per_cell` (what the runner and the bench report) counts exactly the arrays that
+    /// `allocate` makes, with the remap's and the Lagrangian phase's work arrays living in the
+    /// arrays dead while they are used: a gas, the Forrestal scene (HJC and void: 9 extra
+    /// fluxes hold all 8 momentum arrays), a steel bar in void (7 hold 7 of the 8).
+    #[test]
+    fn bytes_per_cell_counts_the_allocated_arrays() {
+        let ax = Axis::uniform(0.0, 1.0, 4).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let gas = vec![Material::ideal_gas("gas", 1.4).unwrap()];
+        let void = Material::void("void").unwrap();
+        let forrestal = vec![crate::presets::material("hjc-23mpa", "concrete").unwrap(), void.clone()];
+        let bar = vec![crate::presets::material("steel-42crmo4", "steel").unwrap(), void];
+        for (mats, expected) in [(gas, 248), (forrestal, 384), (bar, 360)] {
+            let f = Fields::allocate(&g, &mats).unwrap();
+            assert_eq!(arrays(&f) * 8, bytes_per_cell(&mats), "{}", mats[0].name);
+            assert_eq!(bytes_per_cell(&mats), expected, "{}", mats[0].name);
+        }
+    }
+
+    /// Each loan is its own inverse, and while it is out the borrowed arrays have the lender's
+    /// length (so the borrower's indices are in bounds) and the lender is empty.
+    #[test]
+    fn loans_swap_storage_and_give_it_back() {
+        let ax = Axis::uniform(0.0, 1.0, 4).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let mats = vec![crate::presets::material("hjc-23mpa", "concrete").unwrap(), Material::void("void").unwrap()];
+        let mut f = Fields::allocate(&g, &mats).unwrap();
+        let before = arrays(&f);
+        f.swap_momentum_loan();
+        assert!(f.mat_flux[0].extra[..8].iter().all(Vec::is_empty) && f.kinetic_defect.len() == g.node_len());
+        f.swap_momentum_loan();
+        f.swap_cell_loan();
+        assert!(f.stress[..3].iter().all(Vec::is_empty) && f.cell_mass.len() == g.cell_len());
+        f.swap_cell_loan();
+        f.swap_pressure_loan();
+        assert!(f.mat_flux[0].mass.is_empty() && f.mats[0].half_pressure.len() >= g.cell_len());
+        f.swap_pressure_loan();
+        assert_eq!(arrays(&f), before);
+        assert!(f.mats[0].half_pressure.is_empty() && f.cell_mass.is_empty() && f.node_flux.is_empty());
     }
 }
