@@ -1457,12 +1457,29 @@ impl Simulation {
         }
         let names = self.field_names();
         let n = solver.grid.interior_cells();
-        let mut local = Vec::with_capacity(names.len());
+        let g = &solver.global_grid;
+        let file = crate::io::field_file_name(solver.cycle);
+        let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
+        // Rank 0 writes the whole domain into one file, a field at a time: each box's field is
+        // read, checked and gathered, so no rank holds more than one field beyond its state.
+        // The file keeps a temporary name until every rank has found its fields finite.
+        let mut out: Option<Result<crate::io::hdf5_fields::FieldFile>> = root.then(|| {
+            let nodes: Vec<&[f64]> = (0..3).map(|d| &g.nodes[d][GHOST..GHOST + g.cells[d] + 1]).collect();
+            crate::io::hdf5_fields::FieldFile::create(
+                &dir.join(&file),
+                time,
+                cycle,
+                [nodes[0], nodes[1], nodes[2]],
+                cells,
+            )
+        });
         let mut bad = Ok(());
         for name in &names {
             let mut v = vec![0.0; n];
             self.read_field(name, &mut v)?;
-            if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+            if bad.is_ok()
+                && let Some(i) = v.iter().position(|x| !x.is_finite())
+            {
                 let g = &solver.grid;
                 let (nx, ny) = (g.cells[0], g.cells[1]);
                 let (ci, cj, ck) = (i % nx + g.offset[0], (i / nx) % ny + g.offset[1], i / (nx * ny) + g.offset[2]);
@@ -1472,42 +1489,31 @@ impl Simulation {
                         "cel_output_write: field '{name}' has a non-finite value at cell ({ci}, {cj}, {ck}); not written"
                     ),
                 ));
-                break;
             }
-            local.push(v);
+            // collective: every rank gathers every field, whatever it or rank 0 found
+            let whole = comm.gather_cells(&solver.decomposition, v);
+            if let (Some(Ok(f)), Some(values)) = (out.as_mut(), whole) {
+                if let Err(e) = f.add_cells(&crate::io::hdf5_fields::NamedField { name, values: &values }) {
+                    out = Some(Err(e));
+                }
+            }
         }
         comm.agree(bad)?;
-        // one file for the whole domain: the boxes are gathered on rank 0, which writes
-        let data: Vec<Vec<f64>> =
-            local.into_iter().filter_map(|v| comm.gather_cells(&solver.decomposition, v)).collect();
         let summary = self.summary_json()?;
         let solver = self.solver.as_ref().unwrap();
         // the particles, gathered in id order on rank 0 (collective)
         let gathered = solver.gather_particles()?;
-        let g = &solver.global_grid;
-        let file = crate::io::field_file_name(solver.cycle);
-        let (time, cycle, cells) = (solver.time, solver.cycle, g.cells);
-        let written = if root {
-            let nodes: Vec<&[f64]> = (0..3).map(|d| &g.nodes[d][GHOST..GHOST + g.cells[d] + 1]).collect();
-            let fields: Vec<crate::io::hdf5_fields::NamedField> = names
-                .iter()
-                .zip(&data)
-                .map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values })
-                .collect();
-            let quantities = gathered.unwrap_or_default();
-            let particles: Vec<crate::io::hdf5_fields::NamedField> =
-                quantities.iter().map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values }).collect();
-            crate::io::hdf5_fields::write(
-                &dir.join(&file),
-                time,
-                cycle,
-                [nodes[0], nodes[1], nodes[2]],
-                cells,
-                &fields,
-                &particles,
-            )
-        } else {
-            Ok(())
+        let written = match out {
+            Some(f) => f.and_then(|mut f| {
+                let quantities = gathered.unwrap_or_default();
+                let particles: Vec<crate::io::hdf5_fields::NamedField> = quantities
+                    .iter()
+                    .map(|(name, values)| crate::io::hdf5_fields::NamedField { name, values })
+                    .collect();
+                f.add_particles(&particles)?;
+                f.finish()
+            }),
+            None => Ok(()),
         };
         comm.agree(written)?;
         self.outputs.retain(|r| r.file != file);
