@@ -197,10 +197,31 @@ fn fill_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Bou
             }
         }
         let out = Out::new(a);
+        let pairs = &pairs[..used];
         for_planes(0..dims[o2], |b| {
+            let plane = b * stride[o2];
+            if o1 == 0 {
+                // y and z faces: each ghost row is a contiguous copy of its source row (every
+                // pair before the zeros, as below)
+                let len = dims[0];
+                for &(dst, src, flip) in pairs {
+                    let (d0, s0) = (plane + dst * stride[ax], plane + src * stride[ax]);
+                    for t in 0..len {
+                        let v = out.get(s0 + t);
+                        out.set(d0 + t, if flip { -v } else { v });
+                    }
+                }
+                for z in zero.iter().flatten() {
+                    let z0 = plane + z * stride[ax];
+                    for t in 0..len {
+                        out.set(z0 + t, 0.0);
+                    }
+                }
+                return;
+            }
             for a1 in 0..dims[o1] {
-                let base = a1 * stride[o1] + b * stride[o2];
-                for &(dst, src, flip) in &pairs[..used] {
+                let base = a1 * stride[o1] + plane;
+                for &(dst, src, flip) in pairs {
                     let v = out.get(base + src * stride[ax]);
                     out.set(base + dst * stride[ax], if flip { -v } else { v });
                 }
