@@ -139,8 +139,9 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
     for m in materials {
         let state = if m.is_void() { 0 } else { 2 } + m.extra_count();
         let vf = usize::from(multi);
-        per += (state + vf) * 2; // state + face fluxes (the half-step pressure lives in the
-        // mass flux, `Fields::swap_pressure_loan`)
+        // state + face fluxes (the half-step pressure lives in the mass flux,
+        // `Fields::swap_pressure_loan`)
+        per += (state + vf) * 2;
     }
     // cell: density, pressure, sound speed, 3 viscosity, pre/post volume, cell mass = 9
     // node/face: 6 velocity, 3 volume flux, mass flux, node flux, 2 node mass, 3 momentum flux,
