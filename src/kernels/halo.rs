@@ -198,35 +198,23 @@ fn fill_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], bc: &Bou
         }
         let out = Out::new(a);
         let pairs = &pairs[..used];
+        // Layer by layer: each ghost layer is copied from its source along the plane's o1 lines
+        // (contiguous for the y and z faces, where o1 is x), then the zeroed symmetry nodes.
+        // No pair reads another's ghost, so the order of the layers does not matter.
+        let (n1, s1) = (dims[o1], stride[o1]);
         for_planes(0..dims[o2], |b| {
             let plane = b * stride[o2];
-            if o1 == 0 {
-                // y and z faces: each ghost row is a contiguous copy of its source row (every
-                // pair before the zeros, as below)
-                let len = dims[0];
-                for &(dst, src, flip) in pairs {
-                    let (d0, s0) = (plane + dst * stride[ax], plane + src * stride[ax]);
-                    for t in 0..len {
-                        let v = out.get(s0 + t);
-                        out.set(d0 + t, if flip { -v } else { v });
-                    }
+            for &(dst, src, flip) in pairs {
+                let (d0, s0) = (plane + dst * stride[ax], plane + src * stride[ax]);
+                for t in 0..n1 {
+                    let v = out.get(s0 + t * s1);
+                    out.set(d0 + t * s1, if flip { -v } else { v });
                 }
-                for z in zero.iter().flatten() {
-                    let z0 = plane + z * stride[ax];
-                    for t in 0..len {
-                        out.set(z0 + t, 0.0);
-                    }
-                }
-                return;
             }
-            for a1 in 0..dims[o1] {
-                let base = a1 * stride[o1] + plane;
-                for &(dst, src, flip) in pairs {
-                    let v = out.get(base + src * stride[ax]);
-                    out.set(base + dst * stride[ax], if flip { -v } else { v });
-                }
-                for z in zero.iter().flatten() {
-                    out.set(base + z * stride[ax], 0.0);
+            for z in zero.iter().flatten() {
+                let z0 = plane + z * stride[ax];
+                for t in 0..n1 {
+                    out.set(z0 + t * s1, 0.0);
                 }
             }
         });
