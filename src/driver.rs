@@ -132,6 +132,9 @@ pub struct Solver {
     /// The cell that set a step below the collapse limit (see [`Solver::dt_limit_report`]),
     /// for the error the health check raises.
     pub dt_collapse: Option<String>,
+    /// Work array of the exclusion payment (`couple::pay_exclusion`'s `solved`), allocated at
+    /// the first payment; not part of the state.
+    pub pay_solved: Vec<f64>,
     /// Totals at initialisation.
     pub initial: Totals,
     /// Seconds spent per kernel (see [`KERNELS`]).
@@ -890,35 +893,67 @@ impl Solver {
         if pay {
             // the node masses read the neighbours' cells as `exclude` left them
             self.exchange_masses();
-            let pc = self.projectile.as_mut().unwrap();
-            let (g, edges) = (&self.grid, &self.edges);
-            let ke0 = pc.body.kinetic_energy();
-            let (mut ex, gain) = couple::pay_exclusion(
-                g,
-                &pc.body,
-                &pc.block,
-                pc.mirror,
-                &pc.cell_work,
-                &self.fields.mats,
-                &mut self.fields.velocity1,
-                &mut pc.pay_rate,
-                |r| {
-                    for a in r.iter_mut() {
-                        halo::exchange(g, a, CELL, edges);
-                    }
-                },
-            );
-            edges.comm.sum_exact(&mut ex);
-            let mut gain = [gain];
-            edges.comm.sum_exact(&mut gain);
-            let e = couple::Exchange::from_sums(&ex, 0);
-            pc.body.apply_impulse(e.impulse, e.angular);
-            for d in 0..3 {
-                pc.force[d] += e.impulse[d] / dt;
+            // First the cut cell's own nodes; what they cannot pay (they already move with the
+            // body) the nodes one cell further out pay, from their fresh velocities. The node
+            // sets overlap, so the impulses add on shared nodes and pay less than each was
+            // solved for: that shortfall is asked again (with what is left), in proportion to
+            // what each cell's impulse was solved to pay, until it is below 1% of that
+            // pass's payment (at most PAY_PASSES passes in all).
+            const PAY_PASSES: usize = 5;
+            if self.pay_solved.len() != self.grid.cell_len() {
+                // once per run: a work array of the payment (not part of the state)
+                self.pay_solved = vec![0.0; self.grid.cell_len()];
             }
-            // what the body gave, less the target's kinetic energy gain: the work paid
-            pc.exclusion_paid += (ke0 - pc.body.kinetic_energy()) * pc.share - gain[0].value();
-            self.halo_velocity(true);
+            for pass in 0..PAY_PASSES {
+                let pc = self.projectile.as_mut().unwrap();
+                let (g, edges) = (&self.grid, &self.edges);
+                let ke0 = pc.body.kinetic_energy();
+                let (mut ex, gain, asked) = couple::pay_exclusion(
+                    g,
+                    &pc.body,
+                    &pc.block,
+                    pc.mirror,
+                    pass.min(1),
+                    &mut pc.cell_work,
+                    &mut self.pay_solved,
+                    &self.fields.mats,
+                    &mut self.fields.velocity1,
+                    &mut pc.pay_rate,
+                    |r| {
+                        for a in r.iter_mut() {
+                            halo::exchange(g, a, CELL, edges);
+                        }
+                    },
+                );
+                edges.comm.sum_exact(&mut ex);
+                let mut sums = [gain, asked];
+                edges.comm.sum_exact(&mut sums);
+                let e = couple::Exchange::from_sums(&ex, 0);
+                pc.body.apply_impulse(e.impulse, e.angular);
+                for d in 0..3 {
+                    pc.force[d] += e.impulse[d] / dt;
+                }
+                // what the body gave, less the target's kinetic energy gain: the work paid
+                let paid = (ke0 - pc.body.kinetic_energy()) * pc.share - sums[0].value();
+                pc.exclusion_paid += paid;
+                self.halo_velocity(true);
+                // the overlap's shortfall (all ranks; the modelled part of the domain, like the work)
+                let solved = sums[1].value();
+                let short = solved - paid;
+                if pass > 0 && !(solved > 0.0 && short > 0.01 * solved) {
+                    break;
+                }
+                let s = if solved > 0.0 { (short / solved).clamp(0.0, 1.0) } else { 0.0 };
+                let pc = self.projectile.as_mut().unwrap();
+                for k in pc.block[2].clone() {
+                    for j in pc.block[1].clone() {
+                        for i in pc.block[0].clone() {
+                            let c = self.grid.c(i, j, k);
+                            pc.cell_work[c] += s * self.pay_solved[c];
+                        }
+                    }
+                }
+            }
         }
         let pc = self.projectile.as_mut().unwrap();
         let (lo, hi) = pc.body.bounds();

@@ -852,6 +852,7 @@ impl Simulation {
             dt_last: 0.0,
             dt_first: 0.0,
             dt_collapse: None,
+            pay_solved: Vec::new(),
             initial: Totals::default(),
             timers: [0.0; crate::driver::KERNELS.len()],
             sie_floor,

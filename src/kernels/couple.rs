@@ -18,8 +18,10 @@
 //!   cell, at most by half per step. The work is counted.
 //! * `pay_exclusion` (control `exclusion_paid`, default off): the projectile pays that work by
 //!   an impulse on the cell's target along the body's normal (and the opposite one on the
-//!   body), so momentum stays conserved and the work is no longer energy created; what it
-//!   cannot pay (the target is not approached fast enough) is reported as the energy gap.
+//!   body), so momentum stays conserved and the work is no longer energy created; what the cut
+//!   cell's nodes cannot pay (they already move with the body) the nodes one cell further out
+//!   pay in further passes, which also ask again what overlapping node sets fell short of;
+//!   what is still unpaid is reported as the energy gap.
 
 use crate::exact::ExactSum;
 use crate::fields::MaterialFields;
@@ -554,37 +556,51 @@ fn cell_mass(mats: &[MaterialFields], c: usize, v: f64) -> f64 {
 }
 
 /// Makes the projectile pay the compression work `exclude` did in each cell (`cell_work`, J):
-/// an impulse j n on the target of the cell, along the body's outward normal n at the cell
+/// an impulse j n on the target around the cell, along the body's outward normal n at the cell
 /// centre, with the opposite impulse on the body (so momentum is conserved), and j chosen so
 /// that the body's loss of kinetic energy equals the work plus the target's kinetic energy
-/// gain: j w - j^2 / (2 M) = W, w the body's normal approach speed relative to the cell's
-/// nodes (their mass-weighted mean velocity), M the mass of those nodes. The impulse reaches
-/// the cell's 8 nodes in proportion to their mass (each gets the velocity change j n / M).
-/// Where the body does not approach the cell (w <= 0) nothing is paid; where w^2 < 2 W / M
-/// only M w is (the node's relative approach is then used up); the rest stays unpaid and the
-/// driver reports it. `rate` (3 cell arrays) is a work array for the velocity change per
-/// cell; `fill` fills its ghosts across internal faces between the two passes. Returns the
-/// body's exchange sums (own cells) and the target's exact kinetic energy gain (own nodes, J).
+/// gain: j w - j^2 / (2 M) = W, w the body's normal approach speed relative to the nodes that
+/// take the impulse (their mass-weighted mean velocity), M the mass of those nodes. The
+/// impulse reaches them in proportion to their mass (each gets the velocity change j n / M).
+///
+/// `reach` says which nodes: 0, the cell's own 8; r > 0, the (2 + 2 r)^3 nodes of the
+/// (1 + 2 r)^3 cells around it. Where the body does not approach the nodes (w <= 0) nothing is
+/// paid; where w^2 < 2 W / M only M w is (their relative approach is then used up, as it is for
+/// the cell's own nodes when they already move with the body). Afterwards `cell_work` holds
+/// what is left of each cell's work and `solved` (a cell array) what its impulse was solved to
+/// pay (in the block's cells): where node sets overlap, the impulses add on the shared nodes
+/// and pay less than that, and the driver asks for the shortfall again in proportion to
+/// `solved` (`Solver::move_projectile`). `rate` (3 cell arrays) is a work array for the velocity change per cell; `fill` fills its
+/// ghosts across internal faces between the two passes. The ghost nodes are read (reach > 0),
+/// so their velocities must be current. Returns the body's exchange sums (own cells), the
+/// target's exact kinetic energy gain (own nodes, J) and the sum of the work the impulses were
+/// solved to pay (own cells, J).
 #[allow(clippy::too_many_arguments)]
 pub fn pay_exclusion(
     grid: &Grid,
     p: &Projectile,
     blk: &[std::ops::Range<usize>; 3],
     mirror: [bool; 3],
-    cell_work: &[f64],
+    reach: usize,
+    cell_work: &mut [f64],
+    solved: &mut [f64],
     mats: &[MaterialFields],
     vel: &mut [Vec<f64>; 3],
     rate: &mut [Vec<f64>; 3],
     fill: impl FnOnce(&mut [Vec<f64>; 3]),
-) -> (ExchangeSums, ExactSum) {
+) -> (ExchangeSums, ExactSum, ExactSum) {
+    let r = reach;
     let mut ex: ExchangeSums = std::array::from_fn(|_| ExactSum::new());
+    let mut asked = ExactSum::new();
     let pad = [grid.cells[0] + 2 * GHOST, grid.cells[1] + 2 * GHOST, grid.cells[2] + 2 * GHOST];
     let wide = |d: usize| blk[d].start.saturating_sub(2)..(blk[d].end + 2).min(pad[d]);
     // all of it: the halo fill copies neighbours' cells, which may lie outside their blocks
-    for r in rate.iter_mut() {
-        r.fill(0.0);
+    for rt in rate.iter_mut() {
+        rt.fill(0.0);
     }
-    let on_plane = |d: usize, i: usize| mirror[d] && grid.offset[d] == 0 && i == GHOST;
+    // the mirror plane is the domain's low face: in this box only if the box starts there
+    let mirrored = |d: usize| mirror[d] && grid.offset[d] == 0;
+    let on_plane = |d: usize, i: usize| mirrored(d) && i == GHOST;
     // the mass of node (i, j, k): an eighth of its 8 cells' (across a mirror plane the cells
     // are the images of the interior ones)
     let node_mass = |i: usize, j: usize, k: usize| {
@@ -592,7 +608,7 @@ pub fn pay_exclusion(
         for q in 0..8 {
             let mut ci = [i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2)];
             for d in 0..3 {
-                if on_plane(d, [i, j, k][d]) && ci[d] < GHOST {
+                if mirrored(d) && ci[d] < GHOST {
                     ci[d] = 2 * GHOST - 1 - ci[d];
                 }
             }
@@ -606,32 +622,48 @@ pub fn pay_exclusion(
             for i in blk[0].clone() {
                 let c = grid.c(i, j, k);
                 let work = cell_work[c];
+                solved[c] = 0.0;
                 if work <= 0.0 {
                     continue;
                 }
+                let mut settle = |left: f64| {
+                    asked.add(work - left);
+                    cell_work[c] = left;
+                    solved[c] = work - left;
+                };
                 let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
                 let x = [grid.nodes[0][i] + 0.5 * w[0], grid.nodes[1][j] + 0.5 * w[1], grid.nodes[2][k] + 0.5 * w[2]];
                 let nrm = p.normal(x, 1e-3 * w[0].max(w[1]).max(w[2]));
                 let vb = p.point_velocity(x);
                 let (mut big_m, mut u) = (0.0, [0.0; 3]);
-                for q in 0..8 {
-                    let (a, b, e) = (i + (q & 1), j + ((q >> 1) & 1), k + (q >> 2));
-                    let m = node_mass(a, b, e);
-                    let n = grid.n(a, b, e);
-                    big_m += m;
-                    for d in 0..3 {
-                        u[d] += m * vel[d][n];
+                for e in k - r..=k + 1 + r {
+                    for b in j - r..=j + 1 + r {
+                        for a in i - r..=i + 1 + r {
+                            let m = node_mass(a, b, e);
+                            let n = grid.n(a, b, e);
+                            big_m += m;
+                            for d in 0..3 {
+                                u[d] += m * vel[d][n];
+                            }
+                        }
                     }
                 }
                 if big_m <= 0.0 {
+                    settle(work);
                     continue;
                 }
                 let wn = dot([vb[0] - u[0] / big_m, vb[1] - u[1] / big_m, vb[2] - u[2] / big_m], nrm);
                 if wn <= 0.0 {
+                    settle(work);
                     continue;
                 }
                 let disc = wn * wn - 2.0 * work / big_m;
-                let jn = if disc > 0.0 { 2.0 * work / (wn + disc.sqrt()) } else { big_m * wn };
+                let (jn, left) = if disc > 0.0 {
+                    (2.0 * work / (wn + disc.sqrt()), 0.0)
+                } else {
+                    (big_m * wn, work - 0.5 * big_m * wn * wn)
+                };
+                settle(left);
                 let imp = [jn * nrm[0], jn * nrm[1], jn * nrm[2]];
                 exchange(&mut ex, p, x, 1.0, imp, mirror, [false; 3]);
                 for d in 0..3 {
@@ -643,18 +675,20 @@ pub fn pay_exclusion(
     fill(rate);
     // the mirror planes: the ghost cells hold the images (normal component reversed)
     for d in 0..3 {
-        if !(mirror[d] && grid.offset[d] == 0) {
+        if !mirrored(d) {
             continue;
         }
-        let plane = |e: usize| if e == d { GHOST - 1..GHOST } else { wide(e) };
-        for k in plane(2) {
-            for j in plane(1) {
-                for i in plane(0) {
-                    let mut src = [i, j, k];
-                    src[d] = GHOST;
-                    let (c, s) = (grid.c(i, j, k), grid.c(src[0], src[1], src[2]));
-                    for e in 0..3 {
-                        rate[e][c] = if e == d { -rate[e][s] } else { rate[e][s] };
+        for layer in 0..=r.min(GHOST - 1) {
+            let plane = |e: usize| if e == d { GHOST - 1 - layer..GHOST - layer } else { wide(e) };
+            for k in plane(2) {
+                for j in plane(1) {
+                    for i in plane(0) {
+                        let mut src = [i, j, k];
+                        src[d] = GHOST + layer;
+                        let (c, s) = (grid.c(i, j, k), grid.c(src[0], src[1], src[2]));
+                        for e in 0..3 {
+                            rate[e][c] = if e == d { -rate[e][s] } else { rate[e][s] };
+                        }
                     }
                 }
             }
@@ -662,14 +696,20 @@ pub fn pay_exclusion(
     }
     let mut gain = ExactSum::new();
     let owned = [grid.owned_nodes(0), grid.owned_nodes(1), grid.owned_nodes(2)];
-    for k in blk[2].start..=blk[2].end {
-        for j in blk[1].start..=blk[1].end {
-            for i in blk[0].start..=blk[0].end {
+    // the nodes the block's cells reach (interior and box-face nodes; ghosts are refreshed after)
+    let nodes = |d: usize| blk[d].start.saturating_sub(r).max(GHOST)..=(blk[d].end + r).min(GHOST + grid.cells[d]);
+    for k in nodes(2) {
+        for j in nodes(1) {
+            for i in nodes(0) {
                 let mut du = [0.0; 3];
-                for q in 0..8 {
-                    let c = grid.c(i - 1 + (q & 1), j - 1 + ((q >> 1) & 1), k - 1 + (q >> 2));
-                    for d in 0..3 {
-                        du[d] += rate[d][c];
+                for e in k - 1 - r..=k + r {
+                    for b in j - 1 - r..=j + r {
+                        for a in i - 1 - r..=i + r {
+                            let c = grid.c(a, b, e);
+                            for d in 0..3 {
+                                du[d] += rate[d][c];
+                            }
+                        }
                     }
                 }
                 if du == [0.0; 3] {
@@ -694,5 +734,5 @@ pub fn pay_exclusion(
             }
         }
     }
-    (ex, gain)
+    (ex, gain, asked)
 }
