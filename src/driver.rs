@@ -908,7 +908,7 @@ impl Solver {
                 let pc = self.projectile.as_mut().unwrap();
                 let (g, edges) = (&self.grid, &self.edges);
                 let ke0 = pc.body.kinetic_energy();
-                let (mut ex, gain, asked) = couple::pay_exclusion(
+                let (mut ex, gain, solved) = couple::pay_exclusion(
                     g,
                     &pc.body,
                     &pc.block,
@@ -926,7 +926,7 @@ impl Solver {
                     },
                 );
                 edges.comm.sum_exact(&mut ex);
-                let mut sums = [gain, asked];
+                let mut sums = [gain, solved];
                 edges.comm.sum_exact(&mut sums);
                 let e = couple::Exchange::from_sums(&ex, 0);
                 pc.body.apply_impulse(e.impulse, e.angular);

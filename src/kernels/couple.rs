@@ -570,9 +570,9 @@ fn cell_mass(mats: &[MaterialFields], c: usize, v: f64) -> f64 {
 /// what is left of each cell's work and `solved` (a cell array) what its impulse was solved to
 /// pay (in the block's cells): where node sets overlap, the impulses add on the shared nodes
 /// and pay less than that, and the driver asks for the shortfall again in proportion to
-/// `solved` (`Solver::move_projectile`). `rate` (3 cell arrays) is a work array for the velocity change per cell; `fill` fills its
-/// ghosts across internal faces between the two passes. The ghost nodes are read (reach > 0),
-/// so their velocities must be current. Returns the body's exchange sums (own cells), the
+/// `solved` (`Solver::move_projectile`). `rate` (3 cell arrays) is a work array for the
+/// velocity change per cell; `fill` fills its ghosts across internal faces between the two
+/// loops. The ghost nodes are read (reach > 0), so their velocities must be current. Returns the body's exchange sums (own cells), the
 /// target's exact kinetic energy gain (own nodes, J) and the sum of the work the impulses were
 /// solved to pay (own cells, J).
 #[allow(clippy::too_many_arguments)]
@@ -591,7 +591,7 @@ pub fn pay_exclusion(
 ) -> (ExchangeSums, ExactSum, ExactSum) {
     let r = reach;
     let mut ex: ExchangeSums = std::array::from_fn(|_| ExactSum::new());
-    let mut asked = ExactSum::new();
+    let mut solved_sum = ExactSum::new();
     let pad = [grid.cells[0] + 2 * GHOST, grid.cells[1] + 2 * GHOST, grid.cells[2] + 2 * GHOST];
     let wide = |d: usize| blk[d].start.saturating_sub(2)..(blk[d].end + 2).min(pad[d]);
     // all of it: the halo fill copies neighbours' cells, which may lie outside their blocks
@@ -627,7 +627,7 @@ pub fn pay_exclusion(
                     continue;
                 }
                 let mut settle = |left: f64| {
-                    asked.add(work - left);
+                    solved_sum.add(work - left);
                     cell_work[c] = left;
                     solved[c] = work - left;
                 };
@@ -734,5 +734,5 @@ pub fn pay_exclusion(
             }
         }
     }
-    (ex, gain, asked)
+    (ex, gain, solved_sum)
 }
