@@ -940,19 +940,13 @@ impl Solver {
                 // the overlap's shortfall (all ranks; the modelled part of the domain, like the work)
                 let solved = sums[1].value();
                 let short = solved - paid;
-                if pass > 0 && !(solved > 0.0 && short > 0.01 * solved) {
+                let converged = pass > 0 && !(solved > 0.0 && short > 0.01 * solved);
+                if converged || pass + 1 == PAY_PASSES {
                     break;
                 }
                 let s = if solved > 0.0 { (short / solved).clamp(0.0, 1.0) } else { 0.0 };
                 let pc = self.projectile.as_mut().unwrap();
-                for k in pc.block[2].clone() {
-                    for j in pc.block[1].clone() {
-                        for i in pc.block[0].clone() {
-                            let c = self.grid.c(i, j, k);
-                            pc.cell_work[c] += s * self.pay_solved[c];
-                        }
-                    }
-                }
+                couple::ask_again(&self.grid, &pc.block, s, &self.pay_solved, &mut pc.cell_work);
             }
         }
         let pc = self.projectile.as_mut().unwrap();

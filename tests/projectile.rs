@@ -5,16 +5,32 @@
 mod common;
 use common::*;
 
-fn reduced_with(controls: &[(&str, f64)]) -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003/v378.6.toml");
-    let text = std::fs::read_to_string(&path).unwrap().replace("end_time = 0.03", "end_time = 1.5e-4");
-    let (mut sim, spec) = cel3d::scene::parse_scaled(&text, &path, Some(0.016)).unwrap();
-    sim.threads = 2;
+/// A Forrestal scene (`scenes/forrestal2003/NAME`) with the text edits (each must apply),
+/// rescaled to `cell`, on `threads`, with the controls set, initialised.
+fn shot(
+    name: &str,
+    edits: &[(&str, &str)],
+    cell: f64,
+    threads: usize,
+    controls: &[(&str, f64)],
+) -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003").join(name);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    for (a, b) in edits {
+        assert!(text.contains(a), "scene line {a}");
+        text = text.replace(a, b);
+    }
+    let (mut sim, spec) = cel3d::scene::parse_scaled(&text, &path, Some(cell)).unwrap();
+    sim.threads = threads;
     for (name, value) in controls {
         sim.set_control(name, *value).unwrap();
     }
     sim.initialize().unwrap();
     (sim, spec)
+}
+
+fn reduced_with(controls: &[(&str, f64)]) -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
+    shot("v378.6.toml", &[("end_time = 0.03", "end_time = 1.5e-4")], 0.016, 2, controls)
 }
 
 fn reduced() -> (cel3d::sim::Simulation, cel3d::scene::RunSpec) {
@@ -90,9 +106,7 @@ fn half_cell_contact_pays_the_exclusion_and_conserves_momentum() {
 #[test]
 fn exclusion_work_the_cut_cell_cannot_pay_is_paid_one_cell_out() {
     use cel3d::kernels::couple;
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003/v378.6.toml");
-    let mut text = std::fs::read_to_string(&path).unwrap();
-    for (a, b) in [
+    let edits = [
         ("x_lo = \"symmetry\"", "x_lo = \"outflow\""),
         ("y_lo = \"symmetry\"", "y_lo = \"outflow\""),
         (
@@ -105,16 +119,8 @@ fn exclusion_work_the_cut_cell_cannot_pay_is_paid_one_cell_out() {
         ),
         ("lo = [0.0, 0.0, 0.0]", "lo = [-0.2, -0.2, 0.0]"),
         ("tip = [0.0, 0.0, -0.002]", "tip = [0.0, 0.0, 0.1]"),
-    ] {
-        assert!(text.contains(a), "scene line {a}");
-        text = text.replace(a, b);
-    }
-    let (mut sim, _) = cel3d::scene::parse_scaled(&text, &path, Some(0.016)).unwrap();
-    sim.threads = 1;
-    for (name, value) in [("contact_band", 0.5), ("exclusion_paid", 1.0)] {
-        sim.set_control(name, value).unwrap();
-    }
-    sim.initialize().unwrap();
+    ];
+    let (mut sim, _) = shot("v378.6.toml", &edits, 0.016, 1, &[("contact_band", 0.5), ("exclusion_paid", 1.0)]);
     let s = sim.solver.as_mut().unwrap();
     let g = s.grid.clone();
     let pc = s.projectile.as_ref().unwrap();
@@ -187,14 +193,7 @@ fn exclusion_work_the_cut_cell_cannot_pay_is_paid_one_cell_out() {
 /// cut cells' own nodes paid (the code before 2026-12-21).
 #[test]
 fn half_cell_contact_pays_the_exclusion_of_a_slow_shot() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/forrestal2003/v139.3.toml");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let (mut sim, _) = cel3d::scene::parse_scaled(&text, &path, Some(0.032)).unwrap();
-    sim.threads = 2;
-    for (name, value) in [("contact_band", 0.5), ("exclusion_paid", 1.0)] {
-        sim.set_control(name, value).unwrap();
-    }
-    sim.initialize().unwrap();
+    let (mut sim, _) = shot("v139.3.toml", &[], 0.032, 2, &[("contact_band", 0.5), ("exclusion_paid", 1.0)]);
     sim.advance_to(2.9e-3, |_, _| true).unwrap();
     let s = sim.running("t").unwrap();
     let pc = s.projectile.as_ref().unwrap();

@@ -555,6 +555,20 @@ fn cell_mass(mats: &[MaterialFields], c: usize, v: f64) -> f64 {
     mats.iter().filter(|m| !m.is_void()).map(|m| m.vf_at(c) * m.density[c]).sum::<f64>() * v
 }
 
+/// Adds `share` of what each cell of the block was solved to pay (`solved`, from
+/// `pay_exclusion`) to the work still asked of it (`cell_work`): the next pass asks again what
+/// overlapping node sets fell short of, in proportion to each cell's part.
+pub fn ask_again(grid: &Grid, blk: &[std::ops::Range<usize>; 3], share: f64, solved: &[f64], cell_work: &mut [f64]) {
+    for k in blk[2].clone() {
+        for j in blk[1].clone() {
+            for i in blk[0].clone() {
+                let c = grid.c(i, j, k);
+                cell_work[c] += share * solved[c];
+            }
+        }
+    }
+}
+
 /// Makes the projectile pay the compression work `exclude` did in each cell (`cell_work`, J):
 /// an impulse j n on the target around the cell, along the body's outward normal n at the cell
 /// centre, with the opposite impulse on the body (so momentum is conserved), and j chosen so
