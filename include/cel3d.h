@@ -457,7 +457,8 @@ int32_t cel_velocity_set_radial(cel_sim *sim, const double *centre, double speed
 // Shape of a cell field: `shape[0..3] = {nx, ny, nz}` (the array is x fastest, i.e.
 // `[nz][ny][nx]` in C, `(nx, ny, nz)` in Fortran). Fields: "density" (kg/m^3, mixture),
 // "pressure" (Pa), "sie" (J/kg, mass-weighted), "sound_speed" (m/s), "velocity_x|y|z" (m/s,
-// cell average of the 8 nodes), "viscosity" (Pa), and with more than one material
+// cell average of the 8 nodes), "viscosity" (Pa, the sum of the three directional artificial
+// viscosities of the current state, which the next step uses), and with more than one material
 // "volume_fraction/<material>", "material_density/<material>", "material_sie/<material>",
 // "material_pressure/<material>" (multi-material scenes), "plastic_strain", "material_plastic_strain/<material>"
 // (materials with strength), "damage", "material_damage/<material>" (HJC). On a handle from

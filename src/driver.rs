@@ -5,7 +5,10 @@
 //! One cycle: eos -> viscosity -> dt -> PdV predictor -> eos at the half step -> accelerate ->
 //! flux_calc -> strength (deviatoric stress, HJC shear damage) -> PdV corrector (+ free-surface
 //! relaxation) -> HJC compaction -> remap sweeps (x, y, z on even cycles, z, y, x on odd ones), each
-//! sweep = advec_cell + advec_mom (+ kinetic energy fix).
+//! sweep = advec_cell + advec_mom (+ kinetic energy fix). The cycle's eos and viscosity are
+//! computed at the end of the cycle before (`update_eos`, `update_viscosity`), so that the
+//! fields between cycles are the current state's and their arrays can hold the remap's work
+//! while it runs (`Fields::swap_remap_loan`); `prepare` computes them only when not fresh.
 
 use std::time::Instant;
 
@@ -165,6 +168,8 @@ pub struct Solver {
     /// read, written or viewed between cycles are current), cleared when a cycle starts, and
     /// `prepare` does not recompute them while set (one eos pass per cycle either way).
     pub eos_fresh: bool,
+    /// The same for the viscosities ([`Solver::update_viscosity`]).
+    pub viscosity_fresh: bool,
 }
 
 macro_rules! timed {
@@ -238,6 +243,26 @@ impl Solver {
                 let (x, y) = strength::COMPONENTS[q];
                 halo::refresh(&self.grid, a, CELL, halo::odd2(x, y), &self.edges);
             }
+        }
+    }
+
+    /// The artificial viscosity of the current state (what the next step uses), ghosts
+    /// refreshed. Run at the end of every cycle after `update_eos` (its arrays hold remap work
+    /// during the remap, `Fields::swap_remap_loan`), so a field read between cycles is current.
+    pub fn update_viscosity(&mut self) {
+        self.viscosity_fresh = true;
+        let f = &mut self.fields;
+        viscosity::update(
+            &self.grid,
+            self.controls.viscosity,
+            &f.mats,
+            &f.density,
+            &f.sound_speed,
+            &f.velocity0,
+            &mut f.viscosity,
+        );
+        for a in f.viscosity.iter_mut() {
+            halo::refresh(&self.grid, a, CELL, halo::EVEN, &self.edges);
         }
     }
 
@@ -325,21 +350,9 @@ impl Solver {
         if !self.eos_fresh {
             timed!(self, 0, self.update_eos());
         }
-        timed!(self, 1, {
-            let f = &mut self.fields;
-            viscosity::update(
-                &self.grid,
-                self.controls.viscosity,
-                &f.mats,
-                &f.density,
-                &f.sound_speed,
-                &f.velocity0,
-                &mut f.viscosity,
-            );
-            for a in f.viscosity.iter_mut() {
-                halo::refresh(&self.grid, a, CELL, halo::EVEN, &self.edges);
-            }
-        });
+        if !self.viscosity_fresh {
+            timed!(self, 1, self.update_viscosity());
+        }
         let mut dt = timed!(self, 2, self.stable_dt());
         if self.dt_last > 0.0 {
             dt = dt.min(self.controls.dt_growth * self.dt_last);
@@ -378,6 +391,7 @@ impl Solver {
         }
         if self.has_mass() {
             self.eos_fresh = false;
+            self.viscosity_fresh = false;
             if let Some(rb) = &mut self.rebar {
                 crate::kernels::particles::record_start(&self.grid, rb, &self.fields.mats);
             }
@@ -396,6 +410,9 @@ impl Solver {
             timed!(self, 0, self.update_eos());
         }
         std::mem::swap(&mut self.fields.velocity0, &mut self.fields.velocity1);
+        if self.has_mass() {
+            timed!(self, 1, self.update_viscosity());
+        }
         if self.dt_first == 0.0 {
             self.dt_first = dt;
         }
@@ -519,8 +536,10 @@ impl Solver {
     fn remap(&mut self) {
         let order: [usize; 3] = if self.cycle % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] };
         let mut remaining = [true; 3];
-        // the cell work arrays live in the mixture stress, dead until `update_eos`
+        // the cell work arrays live in the mixture stress, dead until `update_eos`, and the
+        // other work arrays in the arrays the remap does not read
         self.fields.swap_cell_loan();
+        self.fields.swap_remap_loan();
         for &dir in &order {
             timed!(self, 8, self.halo_materials());
             let open = crossing::any_open(&self.edges.bc);
@@ -618,6 +637,7 @@ impl Solver {
             });
             remaining[dir] = false;
         }
+        self.fields.swap_remap_loan();
         self.fields.swap_cell_loan();
         self.halo_velocity(true);
         self.exchange_masses();

@@ -119,12 +119,39 @@ pub struct Fields {
     /// True when the remap's cell work arrays (pre/post volume, cell mass) live in the mixture
     /// stress arrays (`swap_cell_loan`); then they are not allocated on their own.
     pub cells_lent: bool,
+    /// How many of the remap's arrays (`remap_loan_parts` order) live, while it runs, in arrays
+    /// it does not read (`swap_remap_loan`); those are not allocated on their own.
+    pub remap_lent: usize,
+    /// Lengths of a cell and of a node (or face) array of this box.
+    pub lens: (usize, usize),
 }
 
 /// Number of momentum-remap work arrays (`Fields::swap_momentum_loan`).
 const MOMENTUM_WORK: usize = 8;
 /// Number of remap cell work arrays (`Fields::swap_cell_loan`).
 const CELL_WORK: usize = 3;
+
+/// Arrays that are dead while the remap runs and hold its work then (`Fields::swap_remap_loan`):
+/// the start-of-step velocities (3), the mixture pressure and sound speed, the three
+/// viscosities, and the mixture stress arrays the cell loan leaves.
+fn remap_hosts(materials: &[Material]) -> usize {
+    let strength = materials.iter().any(|m| m.has_strength());
+    3 + 2 + 3 + if strength { 6 - CELL_WORK } else { 0 }
+}
+
+/// The remap's own arrays that can live in `remap_hosts` (all but each material's mass face
+/// flux, which holds the half-step pressure outside the remap): the total mass flux, each
+/// material's volume, energy and extra-quantity face fluxes, and the momentum and cell work
+/// arrays the other loans do not hold.
+fn remap_tenants(materials: &[Material]) -> usize {
+    let multi = materials.len() > 1;
+    let strength = materials.iter().any(|m| m.has_strength());
+    let per: usize = materials
+        .iter()
+        .map(|m| usize::from(multi) + usize::from(!m.is_void()) + if m.has_strength() { m.extra_count() } else { 0 })
+        .sum();
+    1 + per + (MOMENTUM_WORK - momentum_lendable(materials)) + if strength { 0 } else { CELL_WORK }
+}
 
 /// How many momentum-remap work arrays the extra-quantity face fluxes of these materials hold.
 fn momentum_lendable(materials: &[Material]) -> usize {
@@ -150,7 +177,8 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
     let stress = if strength { 6 } else { 0 };
     // the remap's work arrays that live in arrays dead during it (`Fields::swap_*_loan`)
     let lent = momentum_lendable(materials) + if strength { CELL_WORK } else { 0 };
-    (per + 9 + 18 + stress - lent) * std::mem::size_of::<f64>()
+    let remap = remap_hosts(materials).min(remap_tenants(materials));
+    (per + 9 + 18 + stress - lent - remap) * std::mem::size_of::<f64>()
 }
 
 fn alloc(n: usize, what: &str) -> Result<Vec<f64>> {
@@ -168,24 +196,23 @@ impl Fields {
         let nc = grid.cell_len();
         let nn = grid.node_len();
         let multi = materials.len() > 1;
-        let mut f = Fields::default();
+        let mut f = Fields { lens: (nc, nn), ..Fields::default() };
+        // the remap's own arrays (`remap_loan_parts`) are allocated below, those not lent
         for m in materials {
             let mut mf = MaterialFields::default();
             let mut fl = MaterialFlux::default();
             if multi {
                 mf.vf = alloc(nc, "volume fraction")?;
-                fl.volume = alloc(nn, "volume flux")?;
             }
             if !m.is_void() {
                 mf.density = alloc(nc, "density")?;
                 mf.sie = alloc(nc, "internal energy")?;
                 fl.mass = alloc(nn, "mass flux")?;
-                fl.energy = alloc(nn, "energy flux")?;
             }
             if m.has_strength() {
                 for _ in 0..m.extra_count() {
                     mf.extra.push(alloc(nc, "stress")?);
-                    fl.extra.push(alloc(nn, "stress flux")?);
+                    fl.extra.push(Vec::new());
                 }
             }
             f.mats.push(mf);
@@ -205,19 +232,103 @@ impl Fields {
             f.velocity1[d] = alloc(nn, "velocity")?;
             f.volume_flux[d] = alloc(nn, "volume flux")?;
         }
-        f.mass_flux = alloc(nn, "mass flux")?;
         f.cells_lent = !f.stress.is_empty();
-        if !f.cells_lent {
-            f.pre_volume = alloc(nc, "pre volume")?;
-            f.post_volume = alloc(nc, "post volume")?;
-            f.cell_mass = alloc(nc, "cell mass")?;
-        }
         f.momentum_lent = momentum_lendable(materials);
-        let lent = f.momentum_lent;
-        for w in f.momentum_work().0.into_iter().skip(lent) {
-            *w = alloc(nn, "momentum remap work")?;
+        f.remap_lent = remap_hosts(materials).min(remap_tenants(materials));
+        let lent = f.remap_lent;
+        let (hosts, tenants) = f.remap_loan_parts();
+        for (h, _) in hosts.take(lent) {
+            // a host holds a face array while lent (`swap_remap_loan`)
+            h.try_reserve_exact(nn - h.len()).map_err(|_| {
+                CelError::new(
+                    Status::ErrMemory,
+                    format!("cannot allocate remap work: {nn} doubles ({} MiB)", nn * 8 >> 20),
+                )
+            })?;
+        }
+        for (t, node) in tenants.skip(lent) {
+            *t = alloc(if node { nn } else { nc }, "remap work")?;
         }
         Ok(f)
+    }
+
+    /// The arrays of `swap_remap_loan`: the hosts (dead while the remap runs) and the remap's
+    /// own arrays that can live in them, each with `true` for a node (or face) array and
+    /// `false` for a cell array. The order is fixed; the first `remap_lent` pairs are lent.
+    #[allow(clippy::type_complexity)]
+    fn remap_loan_parts(
+        &mut self,
+    ) -> (impl Iterator<Item = (&mut Vec<f64>, bool)>, impl Iterator<Item = (&mut Vec<f64>, bool)>) {
+        let Fields {
+            mats,
+            pressure,
+            sound_speed,
+            stress,
+            viscosity,
+            velocity0,
+            mass_flux,
+            mat_flux,
+            node_flux,
+            node_mass_pre,
+            node_mass_post,
+            momentum_flux: [m0, m1, m2],
+            kinetic_flux,
+            kinetic_defect,
+            pre_volume,
+            post_volume,
+            cell_mass,
+            momentum_lent,
+            cells_lent,
+            ..
+        } = self;
+        // the cell loan holds the first stress arrays
+        let stress_free = if *cells_lent { CELL_WORK } else { 0 };
+        let hosts = velocity0.iter_mut().map(|v| (v, true)).chain(
+            [pressure, sound_speed]
+                .into_iter()
+                .chain(viscosity.iter_mut())
+                .chain(stress.iter_mut().skip(stress_free))
+                .map(|v| (v, false)),
+        );
+        let multi = mats.len() > 1;
+        // each material's mass flux stays: it holds the half-step pressure outside the remap
+        let fluxes = mats.iter().zip(mat_flux.iter_mut()).flat_map(move |(m, fl)| {
+            let MaterialFlux { volume, energy, extra, .. } = fl;
+            multi.then_some(volume).into_iter().chain((!m.is_void()).then_some(energy)).chain(extra.iter_mut())
+        });
+        let momentum = [node_flux, node_mass_pre, node_mass_post, m0, m1, m2, kinetic_flux, kinetic_defect]
+            .into_iter()
+            .skip(*momentum_lent);
+        let cells = [pre_volume, post_volume, cell_mass].into_iter().take(if *cells_lent { 0 } else { CELL_WORK });
+        let tenants = std::iter::once(mass_flux)
+            .chain(fluxes)
+            .chain(momentum)
+            .map(|v| (v, true))
+            .chain(cells.map(|v| (v, false)));
+        (hosts, tenants)
+    }
+
+    /// Lends the remap's own arrays (the first `remap_lent` of `remap_loan_parts`) the storage
+    /// of arrays it does not read: the start-of-step velocities (the remap moves `velocity1`;
+    /// the end of the cycle swaps them and the next Lagrangian phase writes it afresh), the
+    /// mixture pressure and sound speed and the mixture stress the cell loan leaves (the end of
+    /// the cycle's `update_eos` writes them afresh), and the viscosities (written afresh after
+    /// it, `Solver::update_viscosity`). Its own inverse: the remap calls it before its first
+    /// sweep and after its last. The storage takes the length of its current role (contents
+    /// are dead in both; a host's capacity is a node array's, so no reallocation).
+    pub fn swap_remap_loan(&mut self) {
+        let (nc, nn) = self.lens;
+        let len = |node: bool| if node { nn } else { nc };
+        let lent = self.remap_lent;
+        let (hosts, tenants) = self.remap_loan_parts();
+        for ((h, host_node), (t, tenant_node)) in hosts.zip(tenants).take(lent) {
+            std::mem::swap(h, t);
+            if h.is_empty() {
+                t.resize(len(tenant_node), 0.0);
+            } else {
+                h.resize(len(host_node), 0.0);
+            }
+        }
     }
 
     /// The momentum remap's work arrays (node flux, node mass before and after, the three
@@ -313,8 +424,9 @@ mod tests {
 
     /// `bytes_per_cell` (what the runner and the bench report) counts exactly the arrays that
     /// `allocate` makes, with the remap's and the Lagrangian phase's work arrays living in the
-    /// arrays dead while they are used: a gas, the Forrestal scene (HJC and void: 9 extra
-    /// fluxes hold all 8 momentum arrays), a steel bar in void (7 hold 7 of the 8).
+    /// arrays dead while they are used: a gas (8 hosts for 13 of the remap's arrays), the
+    /// Forrestal scene (HJC and void: 9 extra fluxes hold all 8 momentum arrays, 11 hosts for
+    /// 13), a steel bar in void (7 hold 7 of the 8, 11 hosts for 12).
     #[test]
     fn bytes_per_cell_counts_the_allocated_arrays() {
         let ax = Axis::uniform(0.0, 1.0, 4).unwrap();
@@ -323,7 +435,7 @@ mod tests {
         let void = Material::void("void").unwrap();
         let forrestal = vec![crate::presets::material("hjc-23mpa", "concrete").unwrap(), void.clone()];
         let bar = vec![crate::presets::material("steel-42crmo4", "steel").unwrap(), void];
-        for (mats, expected) in [(gas, 248), (forrestal, 384), (bar, 360)] {
+        for (mats, expected) in [(gas, 184), (forrestal, 296), (bar, 272)] {
             let f = Fields::allocate(&g, &mats).unwrap();
             assert_eq!(arrays(&f) * 8, bytes_per_cell(&mats), "{}", mats[0].name);
             assert_eq!(bytes_per_cell(&mats), expected, "{}", mats[0].name);
@@ -339,15 +451,28 @@ mod tests {
         let mats = vec![crate::presets::material("hjc-23mpa", "concrete").unwrap(), Material::void("void").unwrap()];
         let mut f = Fields::allocate(&g, &mats).unwrap();
         let before = arrays(&f);
-        f.swap_momentum_loan();
-        assert!(f.mat_flux[0].extra[..8].iter().all(Vec::is_empty) && f.kinetic_defect.len() == g.node_len());
-        f.swap_momentum_loan();
-        f.swap_cell_loan();
-        assert!(f.stress[..3].iter().all(Vec::is_empty) && f.cell_mass.len() == g.cell_len());
-        f.swap_cell_loan();
+        // the Lagrangian phase's loan
         f.swap_pressure_loan();
         assert!(f.mat_flux[0].mass.is_empty() && f.mats[0].half_pressure.len() >= g.cell_len());
         f.swap_pressure_loan();
+        // the remap's, nested as `Solver::remap` takes them: every host of the Forrestal scene
+        // lent (11 of its 13 tenants), a cell array then holding a face array at a node
+        // array's length without reallocating; the momentum work in the extra fluxes' storage
+        let pressure = f.pressure.as_ptr();
+        f.swap_cell_loan();
+        assert!(f.stress[..3].iter().all(Vec::is_empty) && f.cell_mass.len() == g.cell_len());
+        f.swap_remap_loan();
+        assert_eq!(f.remap_lent, 11);
+        assert!(f.pressure.is_empty() && f.velocity0.iter().all(Vec::is_empty) && f.stress.iter().all(Vec::is_empty));
+        assert_eq!(f.mat_flux[0].extra[0].as_ptr(), pressure);
+        assert!(f.mass_flux.len() == g.node_len() && f.mat_flux[0].extra.iter().all(|v| v.len() == g.node_len()));
+        f.swap_momentum_loan();
+        assert!(f.mat_flux[0].extra[..8].iter().all(Vec::is_empty) && f.kinetic_defect.len() == g.node_len());
+        assert_eq!(f.node_flux.as_ptr(), pressure);
+        f.swap_momentum_loan();
+        f.swap_remap_loan();
+        f.swap_cell_loan();
+        assert_eq!((f.pressure.as_ptr(), f.pressure.len()), (pressure, g.cell_len()));
         assert_eq!(arrays(&f), before);
         assert!(f.mats[0].half_pressure.is_empty() && f.cell_mass.is_empty() && f.node_flux.is_empty());
     }

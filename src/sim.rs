@@ -863,6 +863,7 @@ impl Simulation {
             projectile: None,
             rebar: None,
             eos_fresh: false,
+            viscosity_fresh: false,
         };
         if let Some(ps) = &self.projectile {
             let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
