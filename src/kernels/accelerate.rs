@@ -67,7 +67,7 @@ fn absorbing_layers(grid: &Grid, bc: &Boundaries, i: usize, j: usize, k: usize) 
 /// Nodes per chunk of a row: the pressure forces of a chunk are computed in loops over
 /// contiguous slices (independent nodes side by side, so the compiler vectorises them and the
 /// four-term sums overlap), then the stress and hourglass terms are added node by node.
-const CHUNK: usize = 64;
+pub const CHUNK: usize = 64;
 
 /// Pressure and viscosity forces of a chunk of a node row, 4x the force in N (each face's full
 /// area; the velocity update applies the node's quarter), and the nodes' masses, kg.
@@ -224,60 +224,70 @@ pub fn update(grid: &Grid, dt: f64, forces: &NodeForces, vel1: &mut [Vec<f64>; 3
     let absorbing = bc.iter().flatten().any(|&kind| kind == BoundaryKind::NonReflecting);
     for_planes(grid.nrange(2), |k| {
         let mut chunk = ChunkForces { mass: [0.0; CHUNK], force: [[0.0; CHUNK]; 3] };
-        for j in grid.nrange(1) {
-            let n0 = grid.n(0, j, k);
-            for i0 in nodes.clone().step_by(CHUNK) {
-                let m = CHUNK.min(nodes.end - i0);
-                chunk_forces(grid, density, pressure, q, j, k, i0, m, &mut chunk);
-                if !stress.is_empty() {
-                    chunk_stress(grid, stress, j, k, i0, m, &mut chunk.force);
+        HOURGLASS_ROWS.with_borrow_mut(|rows| {
+            if hourglass.is_some() {
+                // each cell's hourglass terms once per plane (`hourglass::RowCache`)
+                if rows.as_ref().is_none_or(|r| !r.fits(grid)) {
+                    *rows = Some(super::hourglass::RowCache::new(grid));
                 }
-                if let Some((h, void)) = hourglass {
-                    for t in (0..m).filter(|&t| chunk.mass[t] > 0.0) {
-                        let hg = super::hourglass::node_force(grid, h, void, vel0, i0 + t, j, k, &ALL_CELLS);
-                        for (force, h) in chunk.force.iter_mut().zip(hg) {
-                            // the chunk's forces are 4x (the 1/4 of the face shares is applied below)
-                            force[t] += 4.0 * h;
+                rows.as_mut().unwrap().reset();
+            }
+            for j in grid.nrange(1) {
+                let n0 = grid.n(0, j, k);
+                for i0 in nodes.clone().step_by(CHUNK) {
+                    let m = CHUNK.min(nodes.end - i0);
+                    chunk_forces(grid, density, pressure, q, j, k, i0, m, &mut chunk);
+                    if !stress.is_empty() {
+                        chunk_stress(grid, stress, j, k, i0, m, &mut chunk.force);
+                    }
+                    if let Some((h, void)) = hourglass {
+                        let rows = rows.as_mut().unwrap();
+                        rows.add_row(grid, h, void, vel0, j, k, i0, &chunk.mass[..m], &mut chunk.force);
+                    }
+                    // SAFETY: the row (j, k) of plane k belongs to this task alone (`par`).
+                    let rows = outs.each_ref().map(|o| unsafe { o.slice(n0 + i0, m) });
+                    for (d, row) in rows.into_iter().enumerate() {
+                        let (mass, force, u0) =
+                            (&chunk.mass[..m], &chunk.force[d][..m], &vel0[d][n0 + i0..n0 + i0 + m]);
+                        for t in 0..m {
+                            // a node with no mass around it is at rest (its faces carry only void)
+                            row[t] = if mass[t] <= 0.0 { 0.0 } else { u0[t] + 0.25 * dt / mass[t] * force[t] };
                         }
                     }
                 }
-                // SAFETY: the row (j, k) of plane k belongs to this task alone (`par`).
-                let rows = outs.each_ref().map(|o| unsafe { o.slice(n0 + i0, m) });
-                for (d, row) in rows.into_iter().enumerate() {
-                    let (mass, force, u0) = (&chunk.mass[..m], &chunk.force[d][..m], &vel0[d][n0 + i0..n0 + i0 + m]);
-                    for t in 0..m {
-                        // a node with no mass around it is at rest (its faces carry only void)
-                        row[t] = if mass[t] <= 0.0 { 0.0 } else { u0[t] + 0.25 * dt / mass[t] * force[t] };
+                // symmetry planes: no normal velocity
+                for i in [nodes.start, nodes.end - 1] {
+                    if on_face(BoundaryKind::Symmetry, 0, i) {
+                        outs[0].set(n0 + i, 0.0);
                     }
                 }
-            }
-            // symmetry planes: no normal velocity
-            for i in [nodes.start, nodes.end - 1] {
-                if on_face(BoundaryKind::Symmetry, 0, i) {
-                    outs[0].set(n0 + i, 0.0);
-                }
-            }
-            for (d, idx) in [(1, j), (2, k)] {
-                if on_face(BoundaryKind::Symmetry, d, idx) {
-                    for i in nodes.clone() {
-                        outs[d].set(n0 + i, 0.0);
+                for (d, idx) in [(1, j), (2, k)] {
+                    if on_face(BoundaryKind::Symmetry, d, idx) {
+                        for i in nodes.clone() {
+                            outs[d].set(n0 + i, 0.0);
+                        }
                     }
                 }
-            }
-            if absorbing {
-                let whole_row =
-                    on_face(BoundaryKind::NonReflecting, 1, j) || on_face(BoundaryKind::NonReflecting, 2, k);
-                for i in super::row_face_nodes(nodes.clone(), whole_row) {
-                    if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
-                        let u = absorbing_node(grid, dt, forces, bc, &keep, &dropped(&keep), [i, j, k]);
-                        for (o, u) in outs.iter().zip(u) {
-                            o.set(n0 + i, u);
+                if absorbing {
+                    let whole_row =
+                        on_face(BoundaryKind::NonReflecting, 1, j) || on_face(BoundaryKind::NonReflecting, 2, k);
+                    for i in super::row_face_nodes(nodes.clone(), whole_row) {
+                        if let Some(keep) = absorbing_layers(grid, bc, i, j, k) {
+                            let u = absorbing_node(grid, dt, forces, bc, &keep, &dropped(&keep), [i, j, k]);
+                            for (o, u) in outs.iter().zip(u) {
+                                o.set(n0 + i, u);
+                            }
                         }
                     }
                 }
             }
-        }
+        });
     });
+}
+
+thread_local! {
+    /// Each worker's hourglass row cache, kept from step to step (no allocation in a step).
+    static HOURGLASS_ROWS: std::cell::RefCell<Option<super::hourglass::RowCache>> = const { std::cell::RefCell::new(None) };
 }
 
 /// The new velocity of a node on a `non_reflecting` face (Lysmer and Kuhlemeyer's viscous

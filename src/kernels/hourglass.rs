@@ -154,6 +154,132 @@ pub fn node_force(
     f
 }
 
+/// The hourglass terms of the cells around a plane of node rows, each cell's computed once
+/// per plane: for node row (j, k) the cell rows j - 1 and j of cell planes k - 1 and k, with
+/// the cell row j kept for node row j + 1 (the rows go up in j). Per cell: its coefficient Q
+/// and, where Q > 0, the hourglass part P u of each velocity component at its 8 corners,
+/// computed by the same expressions as [`node_force`], so [`RowCache::node_force`] gives its
+/// bits.
+pub struct RowCache {
+    /// Cells per row (the padded x extent).
+    len: usize,
+    /// Cell row held by each of the two row slots (usize::MAX: none).
+    held: [usize; 2],
+    /// Per slot and cell plane (dk): Q per cell, then the 24 hourglass parts (component d,
+    /// corner a at index 1 + 8 d + a) per cell, cell-major (25 values per cell).
+    values: Vec<f64>,
+}
+
+/// Values per cell in a [`RowCache`]: Q and 3 x 8 hourglass parts.
+const PER_CELL: usize = 25;
+
+impl RowCache {
+    /// A cache for the node rows of one plane task (allocated once per thread and reused).
+    pub fn new(grid: &Grid) -> RowCache {
+        let len = grid.cdim()[0];
+        RowCache { len, held: [usize::MAX; 2], values: vec![0.0; 2 * 2 * len * PER_CELL] }
+    }
+
+    /// True when the cache has this grid's row length.
+    pub fn fits(&self, grid: &Grid) -> bool {
+        self.len == grid.cdim()[0]
+    }
+
+    /// Forgets the held rows (a new plane, or a new step).
+    pub fn reset(&mut self) {
+        self.held = [usize::MAX; 2];
+    }
+
+    fn slot(&self, s: usize, dk: usize) -> usize {
+        (s * 2 + dk) * self.len * PER_CELL
+    }
+
+    /// Makes the cell rows j - 1 and j of cell planes k - 1 and k present.
+    fn prepare(&mut self, grid: &Grid, cells: &Cells, void: &[f64], vel: &[Vec<f64>; 3], j: usize, k: usize) {
+        let cells_x = grid.nrange(0).start - 1..grid.nrange(0).end;
+        for cj in [j - 1, j] {
+            if self.held.contains(&cj) {
+                continue;
+            }
+            // the slot not holding the other row this node row needs
+            let other = if cj == j { j - 1 } else { j };
+            let s = if self.held[0] == other { 1 } else { 0 };
+            self.held[s] = cj;
+            for dk in 0..2 {
+                let ck = k + dk - 1;
+                let base = self.slot(s, dk);
+                for ci in cells_x.clone() {
+                    let v = &mut self.values[base + ci * PER_CELL..base + (ci + 1) * PER_CELL];
+                    let q = coefficient(grid, cells, void, ci, cj, ck);
+                    v[0] = q;
+                    if q == 0.0 {
+                        continue;
+                    }
+                    for (d, vd) in vel.iter().enumerate() {
+                        let (u, m) = corners(grid, vd, ci, cj, ck);
+                        for a in 0..8 {
+                            v[1 + 8 * d + a] = hourglass_part(&u, &m, a);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`node_force`] of node (i, j, k) with every cell counted, from the cached cells (same
+    /// bits). `prepare` must have been called for (j, k).
+    #[inline(always)]
+    fn force(&self, i: usize, j: usize) -> [f64; 3] {
+        let mut f = [0.0; 3];
+        for dk in 0..2 {
+            for dj in 0..2 {
+                let cj = j + dj - 1;
+                let s = if self.held[0] == cj { 0 } else { 1 };
+                let base = self.slot(s, dk);
+                for di in 0..2 {
+                    let ci = i + di - 1;
+                    let v = &self.values[base + ci * PER_CELL..base + (ci + 1) * PER_CELL];
+                    let q = v[0];
+                    if q == 0.0 {
+                        continue;
+                    }
+                    let a = (1 - di) + 2 * (1 - dj) + 4 * (1 - dk);
+                    for (d, fd) in f.iter_mut().enumerate() {
+                        *fd -= 8.0 * q * v[1 + 8 * d + a];
+                    }
+                }
+            }
+        }
+        f
+    }
+
+    /// [`node_force`] (every cell counted) of the nodes i0 .. i0 + out.len() of row (j, k)
+    /// whose `mass` is positive, added as 4x the force to `out` (the chunk forces of
+    /// `accelerate`); the others are left alone.
+    #[allow(clippy::too_many_arguments)]
+    pub fn add_row(
+        &mut self,
+        grid: &Grid,
+        cells: &Cells,
+        void: &[f64],
+        vel: &[Vec<f64>; 3],
+        j: usize,
+        k: usize,
+        i0: usize,
+        mass: &[f64],
+        out: &mut [[f64; super::accelerate::CHUNK]; 3],
+    ) {
+        self.prepare(grid, cells, void, vel, j, k);
+        for (t, _) in mass.iter().enumerate().filter(|(_, m)| **m > 0.0) {
+            let hg = self.force(i0 + t, j);
+            for (force, h) in out.iter_mut().zip(hg) {
+                // the chunk's forces are 4x (the 1/4 of the face shares is applied there)
+                force[t] += 4.0 * h;
+            }
+        }
+    }
+}
+
 /// Adds the step's hourglass work (forces from `v0`, over the time-centred velocity) to the
 /// internal energy of every cell's materials, shared by mass. The void fractions are read from
 /// `mats` (unchanged since the forces were computed).
@@ -224,6 +350,55 @@ mod tests {
             }
         }
         v
+    }
+
+    /// The row cache that `accelerate` uses gives `node_force`'s bits on every node with mass
+    /// (pseudo-random velocities, densities and void fractions, some cells with Q = 0), row
+    /// after row as the kernel walks a plane.
+    #[test]
+    fn row_cache_gives_node_force_bits() {
+        let g = graded_grid();
+        let hash = |n: usize, s: u64| {
+            let mut h = (n as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ s;
+            h ^= h >> 29;
+            h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            (h >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let vel: [Vec<f64>; 3] = std::array::from_fn(|d| (0..g.node_len()).map(|n| hash(n, d as u64)).collect());
+        let density: Vec<f64> = (0..g.cell_len()).map(|c| 2000.0 + 100.0 * hash(c, 7)).collect();
+        let sound_speed: Vec<f64> = (0..g.cell_len()).map(|c| 3000.0 + 100.0 * hash(c, 8)).collect();
+        let void: Vec<f64> = (0..g.cell_len()).map(|c| if hash(c, 9) > 0.3 { 0.2 } else { 0.0 }).collect();
+        let cells = Cells { kappa: 0.1, density: &density, sound_speed: &sound_speed, occupied: &[] };
+        let mut cache = RowCache::new(&g);
+        let (mut nodes, mut zero_q) = (0, 0);
+        for k in g.nrange(2) {
+            cache.reset();
+            for j in g.nrange(1) {
+                let i0 = g.nrange(0).start;
+                let m = g.nrange(0).len();
+                let mass: Vec<f64> = (0..m).map(|t| if t % 5 == 3 { 0.0 } else { 1.0 }).collect();
+                let mut out = [[0.0; crate::kernels::accelerate::CHUNK]; 3];
+                cache.add_row(&g, &cells, &void, &vel, j, k, i0, &mass, &mut out);
+                for t in 0..m {
+                    let want = if mass[t] > 0.0 {
+                        node_force(&g, &cells, &void, &vel, i0 + t, j, k, &crate::kernels::accelerate::ALL_CELLS)
+                    } else {
+                        [0.0; 3]
+                    };
+                    for d in 0..3 {
+                        assert_eq!(
+                            (4.0 * want[d]).to_bits(),
+                            out[d][t].to_bits(),
+                            "node ({}, {j}, {k}) axis {d}",
+                            i0 + t
+                        );
+                    }
+                    nodes += 1;
+                    zero_q += usize::from(coefficient(&g, &cells, &void, i0 + t, j, k) == 0.0);
+                }
+            }
+        }
+        assert!(nodes > 200 && zero_q > 20, "{nodes} nodes, {zero_q} cells without control");
     }
 
     /// Rigid motion and uniform strain (any linear field) carry no hourglass part, on a graded
