@@ -435,10 +435,23 @@ mod tests {
         let void = Material::void("void").unwrap();
         let forrestal = vec![crate::presets::material("hjc-23mpa", "concrete").unwrap(), void.clone()];
         let bar = vec![crate::presets::material("steel-42crmo4", "steel").unwrap(), void];
-        for (mats, expected) in [(gas, 184), (forrestal, 296), (bar, 272)] {
-            let f = Fields::allocate(&g, &mats).unwrap();
+        let slab = vec![
+            crate::presets::material("hjc-48mpa", "concrete").unwrap(),
+            crate::presets::material("rebar-steel", "rebar").unwrap(),
+            Material::void("void").unwrap(),
+        ];
+        for (mats, expected) in [(gas, 184), (forrestal, 296), (bar, 272), (slab, 456)] {
+            let mut f = Fields::allocate(&g, &mats).unwrap();
             assert_eq!(arrays(&f) * 8, bytes_per_cell(&mats), "{}", mats[0].name);
             assert_eq!(bytes_per_cell(&mats), expected, "{}", mats[0].name);
+            // the counts `bytes_per_cell` uses are the loan's own lists
+            let (hosts, tenants) = f.remap_loan_parts();
+            assert_eq!(
+                (hosts.count(), tenants.count()),
+                (remap_hosts(&mats), remap_tenants(&mats)),
+                "{}",
+                mats[0].name
+            );
         }
     }
 
