@@ -170,6 +170,8 @@ pub struct Solver {
     pub eos_fresh: bool,
     /// The same for the viscosities ([`Solver::update_viscosity`]).
     pub viscosity_fresh: bool,
+    /// Set by [`Solver::poison_stale_ghosts`] (a checking aid, off in every run).
+    pub poison_ghosts: bool,
 }
 
 macro_rules! timed {
@@ -187,13 +189,22 @@ impl Solver {
         self.materials.iter().any(|m| !m.is_void())
     }
 
-    /// Refreshes ghosts of the material state arrays.
-    fn halo_materials(&mut self) {
+    /// Refreshes the ghosts of the material state arrays across the faces normal to `dir`: the
+    /// remap sweep along `dir` reads its cells' neighbours along `dir` only, so the other axes'
+    /// ghost layers (the most costly, for x: one strided touch per row) are not refreshed. No
+    /// kernel reads the material ghosts outside the sweeps except through its own refresh or
+    /// exchange (`poison_stale_ghosts` checks that).
+    fn halo_materials(&mut self, dir: usize) {
         let (g, edges) = (&self.grid, &self.edges);
         for mf in &mut self.fields.mats {
-            halo::refresh(g, &mut mf.vf, CELL, halo::EVEN, edges);
-            halo::refresh(g, &mut mf.density, CELL, halo::EVEN, edges);
-            halo::refresh(g, &mut mf.sie, CELL, halo::EVEN, edges);
+            if self.poison_ghosts {
+                for a in mf.arrays_mut() {
+                    halo::poison_cells(g, a);
+                }
+            }
+            halo::refresh_axis(g, &mut mf.vf, CELL, halo::EVEN, edges, dir);
+            halo::refresh_axis(g, &mut mf.density, CELL, halo::EVEN, edges, dir);
+            halo::refresh_axis(g, &mut mf.sie, CELL, halo::EVEN, edges, dir);
             for (q, a) in mf.extra.iter_mut().enumerate() {
                 let parity = if q < 6 {
                     let (x, y) = strength::COMPONENTS[q];
@@ -201,9 +212,18 @@ impl Solver {
                 } else {
                     halo::EVEN
                 };
-                halo::refresh(g, a, CELL, parity, edges);
+                halo::refresh_axis(g, a, CELL, parity, edges, dir);
             }
         }
+    }
+
+    /// Checking aid: when on, every ghost of the material state arrays is set to NaN before each
+    /// sweep's refresh and after the remap, so a kernel that reads a material ghost nobody
+    /// refreshed for it turns the result into NaN (tests compare such a run bit for bit with an
+    /// ordinary one). Off by default; it costs a pass over every array per sweep.
+    #[doc(hidden)]
+    pub fn poison_stale_ghosts(&mut self, on: bool) {
+        self.poison_ghosts = on;
     }
 
     fn halo_velocity(&mut self, which1: bool) {
@@ -541,7 +561,7 @@ impl Solver {
         self.fields.swap_cell_loan();
         self.fields.swap_remap_loan();
         for &dir in &order {
-            timed!(self, 8, self.halo_materials());
+            timed!(self, 8, self.halo_materials(dir));
             let open = crossing::any_open(&self.edges.bc);
             if open {
                 crossing::before_sweep(&self.grid, &self.edges.bc, &self.fields.velocity1, &mut self.crossing_saved);
@@ -639,6 +659,13 @@ impl Solver {
         }
         self.fields.swap_remap_loan();
         self.fields.swap_cell_loan();
+        if self.poison_ghosts {
+            for mf in &mut self.fields.mats {
+                for a in mf.arrays_mut() {
+                    halo::poison_cells(&self.grid, a);
+                }
+            }
+        }
         self.halo_velocity(true);
         self.exchange_masses();
     }

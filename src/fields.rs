@@ -33,6 +33,10 @@ pub struct MaterialFields {
 }
 
 impl MaterialFields {
+    /// The state arrays the remap carries (fraction, density, energy, extras), allocated or not.
+    pub fn arrays_mut(&mut self) -> impl Iterator<Item = &mut Vec<f64>> {
+        [&mut self.vf, &mut self.density, &mut self.sie].into_iter().chain(self.extra.iter_mut())
+    }
     /// Volume fraction at `c` (1 for a single-material scene).
     #[inline(always)]
     pub fn vf_at(&self, c: usize) -> f64 {

@@ -864,6 +864,7 @@ impl Simulation {
             rebar: None,
             eos_fresh: false,
             viscosity_fresh: false,
+            poison_ghosts: false,
         };
         if let Some(ps) = &self.projectile {
             let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {

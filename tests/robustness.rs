@@ -203,3 +203,46 @@ fn oversized_grids_fail_before_allocating() {
     assert_eq!(e.status, Status::ErrMemory, "{e}");
     make(32, 64 << 20).initialize().unwrap();
 }
+
+/// Issue 10: before each remap sweep the material ghosts are refreshed only across the faces
+/// normal to the sweep (`Solver::halo_materials`). A run in which every material ghost is set
+/// to NaN before each sweep's refresh and after each remap (`poison_stale_ghosts`) gives the
+/// same bits as an ordinary run, so no kernel reads a material ghost that was not refreshed
+/// for it. Cases: the Forrestal shot (projectile on two symmetry planes, outflow faces), the
+/// yawed shot (one symmetry plane, the body off the axis), the projectile striking a bar
+/// (rebar particles) and the Taylor bar (solid, void, symmetry), each coarsened.
+#[test]
+fn no_kernel_reads_stale_material_ghosts() {
+    fn run(rel: &str, cell: Option<f64>, cycles: u64, poison: bool) -> Vec<u64> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
+        let text = std::fs::read_to_string(&path).unwrap();
+        let (mut sim, _) = cel3d::scene::parse_scaled(&text, &path, cell).unwrap();
+        sim.threads = 1;
+        sim.initialize().unwrap();
+        sim.solver.as_mut().unwrap().poison_stale_ghosts(poison);
+        for _ in 0..cycles {
+            sim.step(f64::INFINITY).unwrap();
+        }
+        // every cell field of the interior (a checkpoint would hold the ghosts too) and the
+        // totals with the projectile's share, bit for bit
+        let mut bits = Vec::new();
+        for name in sim.field_names() {
+            bits.extend(field(&sim, &name).iter().map(|v| v.to_bits()));
+        }
+        let t = sim.solver.as_ref().unwrap().totals();
+        let scalars = [t.mass, t.internal_energy, t.kinetic_energy, t.projectile_kinetic_energy];
+        bits.extend(scalars.iter().chain(&t.momentum).chain(&t.projectile_momentum).map(|v| v.to_bits()));
+        bits
+    }
+    let cases = [
+        ("scenes/forrestal2003/v378.6.toml", Some(0.032), 60),
+        ("scenes/hard_cases/yaw5.toml", Some(0.032), 40),
+        ("scenes/rebar/projectile_strikes_bar.toml", Some(0.01), 40),
+        ("scenes/validation/taylor_42crmo4.toml", None, 60),
+    ];
+    for (scene, cell, cycles) in cases {
+        let plain = run(scene, cell, cycles, false);
+        let poisoned = run(scene, cell, cycles, true);
+        assert!(plain == poisoned, "{scene}: a run with NaN in its unrefreshed material ghosts differs");
+    }
+}

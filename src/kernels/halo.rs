@@ -120,10 +120,40 @@ pub fn refresh(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], edges:
         return;
     }
     for ax in 0..3 {
-        let physical = [edges.neighbours[ax][0].is_none(), edges.neighbours[ax][1].is_none()];
-        fill_axis(grid, a, loc, odd, &edges.bc, ax, physical);
-        if !(physical[0] && physical[1]) {
-            edges.comm.exchange(grid, &edges.neighbours, a, loc, ax);
+        refresh_axis(grid, a, loc, odd, edges, ax);
+    }
+}
+
+/// Refreshes the ghosts of `a` across the two faces normal to axis `ax` only (boundary
+/// condition or exchange): what a kernel that reads its neighbours along `ax` alone needs (a
+/// remap sweep along `ax`). The ghost layers of the other axes keep what they held, and so do
+/// the corner ghosts this copies from them.
+pub fn refresh_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], edges: &Edges, ax: usize) {
+    if a.is_empty() {
+        return;
+    }
+    let physical = [edges.neighbours[ax][0].is_none(), edges.neighbours[ax][1].is_none()];
+    fill_axis(grid, a, loc, odd, &edges.bc, ax, physical);
+    if !(physical[0] && physical[1]) {
+        edges.comm.exchange(grid, &edges.neighbours, a, loc, ax);
+    }
+}
+
+/// Sets every ghost entry of the cell array `a` to NaN (a check that no kernel reads ghosts it
+/// did not refresh: see `Solver::poison_stale_ghosts`).
+pub fn poison_cells(grid: &Grid, a: &mut [f64]) {
+    if a.is_empty() {
+        return;
+    }
+    let dims = grid.cdim();
+    let interior = |d: usize, i: usize| (GHOST..GHOST + grid.cells[d]).contains(&i);
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                if !(interior(0, i) && interior(1, j) && interior(2, k)) {
+                    a[grid.c(i, j, k)] = f64::NAN;
+                }
+            }
         }
     }
 }
