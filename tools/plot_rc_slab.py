@@ -2,6 +2,12 @@
 """Residual velocity against striking velocity, reinforced and plain slab (seed section 5).
 
 Usage: python3 tools/plot_rc_slab.py RUN_ROOT [RUN_ROOT ...] --out docs/img/rc_slab_residual.png
+       python3 tools/plot_rc_slab.py --table docs/data/rc_slab_residual_10mm.csv \
+           --out docs/img/rc_slab_residual_10mm.png
+
+With --table the points come from a CSV of measured results (columns cell_m, rebar (0/1),
+striking_m_s, residual_m_s, exited (0/1): the rows of docs/VALIDATION.md), so the figure can be
+redrawn without the run directories (hundreds of MB each at 10 mm).
 
 Each RUN_ROOT is an output directory of tools/rc_slab.sh (e.g. output/rc-slab/h0.02) holding
 vV/ and plain-vV/ runs. A run whose projectile has not left the slab is drawn with an open
@@ -11,6 +17,7 @@ between the two end points the text gives (the intermediate points are read off 
 only approximately, so they are not drawn).
 """
 import argparse
+import csv
 import json
 import os
 
@@ -39,9 +46,12 @@ def load(root, name):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("roots", nargs="+")
+    ap.add_argument("roots", nargs="*")
+    ap.add_argument("--table", help="CSV of measured points instead of run directories")
     ap.add_argument("--out", default="docs/img/rc_slab_residual.png")
     a = ap.parse_args()
+    if not a.roots and not a.table:
+        ap.error("give RUN_ROOT directories or --table")
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     ax.plot([1200, 1500], [450, 580], "k-", lw=1, label="seed, with rebar (3 mm cells)")
     ax.plot([1200, 1500], [550, 700], "k--", lw=1, label="seed, without rebar")
@@ -59,6 +69,22 @@ def main():
             for v, (y, done) in pts:
                 ax.plot(v, y, markers[r % 5], color=colour, mfc=colour if done else "none")
             ax.plot([], [], markers[r % 5] + "-", color=colour, label=f"cel3d {label}, {cell} m cells")
+    if a.table:
+        rows = [r for r in csv.DictReader(open(a.table))]
+        cells = sorted({r["cell_m"] for r in rows}, key=float)
+        for r, cell in enumerate(cells):
+            for rebar, colour, label in [("1", "C0", "with rebar"), ("0", "C1", "without rebar")]:
+                pts = sorted(
+                    (float(x["striking_m_s"]), float(x["residual_m_s"]), x["exited"] == "1")
+                    for x in rows
+                    if x["cell_m"] == cell and x["rebar"] == rebar
+                )
+                if not pts:
+                    continue
+                ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", color=colour, lw=0.8)
+                for v, y, done in pts:
+                    ax.plot(v, y, markers[r % 5], color=colour, mfc=colour if done else "none")
+                ax.plot([], [], markers[r % 5] + "-", color=colour, label=f"cel3d {label}, {cell} m cells")
     ax.plot([], [], "o", color="grey", mfc="none", label="open: still in the slab at the end time")
     ax.set_xlabel("striking velocity (m/s)")
     ax.set_ylabel("residual velocity (m/s)")

@@ -97,27 +97,64 @@ pub fn occupancy(
                 } else if sd <= -half_diag {
                     1.0
                 } else {
-                    let mut inside = 0usize;
-                    for c in 0..n {
-                        for b in 0..n {
-                            for a in 0..n {
-                                let x = [
-                                    lo[0] + (a as f64 + 0.5) / n as f64 * w[0],
-                                    lo[1] + (b as f64 + 0.5) / n as f64 * w[1],
-                                    lo[2] + (c as f64 + 0.5) / n as f64 * w[2],
-                                ];
-                                if p.signed_distance(x) < 0.0 {
-                                    inside += 1;
-                                }
-                            }
-                        }
-                    }
-                    inside as f64 / (n * n * n) as f64
+                    inside_samples(p, lo, w, n) as f64 / (n * n * n) as f64
                 };
                 o.set(grid.c(i, j, k), f);
             }
         }
     });
+}
+
+/// How many of the `n`^3 sample points of the cell at `lo` with widths `w` lie inside the body
+/// (signed distance below 0). For even `n` the cell is split into its 8 octants of (n/2)^3
+/// samples each; an octant whose centre lies at least its half diagonal (plus a margin far
+/// above the distance's round-off) from the surface has all its samples on that side (the
+/// signed distance changes by at most the distance moved), so only the octants the surface
+/// cuts are sampled point by point. The count, and so the fraction, is the one every point
+/// would give.
+fn inside_samples(p: &Projectile, lo: [f64; 3], w: [f64; 3], n: usize) -> usize {
+    let sample = |a: usize, b: usize, c: usize| {
+        [
+            lo[0] + (a as f64 + 0.5) / n as f64 * w[0],
+            lo[1] + (b as f64 + 0.5) / n as f64 * w[1],
+            lo[2] + (c as f64 + 0.5) / n as f64 * w[2],
+        ]
+    };
+    let count = |r: [std::ops::Range<usize>; 3]| {
+        let mut inside = 0usize;
+        for c in r[2].clone() {
+            for b in r[1].clone() {
+                for a in r[0].clone() {
+                    if p.signed_distance(sample(a, b, c)) < 0.0 {
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        inside
+    };
+    if n % 2 != 0 || n < 4 {
+        return count([0..n, 0..n, 0..n]);
+    }
+    let h = n / 2;
+    let half = [0.25 * w[0], 0.25 * w[1], 0.25 * w[2]];
+    let half_diag = (half[0] * half[0] + half[1] * half[1] + half[2] * half[2]).sqrt();
+    let margin = 1e-9 * (w[0] + w[1] + w[2]);
+    let mut inside = 0usize;
+    for oc in 0..8 {
+        let o = [oc & 1, (oc >> 1) & 1, oc >> 2];
+        let centre: [f64; 3] = std::array::from_fn(|d| lo[d] + (2 * o[d] + 1) as f64 * half[d]);
+        let sd = p.signed_distance(centre);
+        if sd >= half_diag + margin {
+            continue;
+        }
+        if sd <= -(half_diag + margin) {
+            inside += h * h * h;
+            continue;
+        }
+        inside += count(std::array::from_fn(|d| o[d] * h..(o[d] + 1) * h));
+    }
+    inside
 }
 
 /// Default width of the band of nodes outside the surface that the contact constraint acts
@@ -749,4 +786,62 @@ pub fn pay_exclusion(
         }
     }
     (ex, gain, solved_sum)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::projectile::{Geometry, Nose};
+
+    /// The octant shortcut of `inside_samples` counts exactly what sampling every point counts,
+    /// for cells of several sizes scattered through the surface of a tilted, offset ogive (the
+    /// Forrestal body): every cell whose centre lies within a cell diagonal of the surface.
+    #[test]
+    fn octant_shortcut_counts_every_sample_alike() {
+        let geometry = Geometry { diameter: 0.0762, length: 0.53, nose: Nose::Ogive { crh: 3.0 }, mass: 13.0 };
+        let axis = {
+            let a = [0.1, -0.2, -1.0];
+            let n: f64 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+            [a[0] / n.sqrt(), a[1] / n.sqrt(), a[2] / n.sqrt()]
+        };
+        let p = Projectile::new(geometry, [0.013, -0.007, 0.021], axis, [0.0; 3], [0.0; 3], None, 0.0).unwrap();
+        let (mut cut, mut cells) = (0, 0);
+        for &h in &[0.016, 0.0073, 0.003] {
+            let w = [h, 0.9 * h, 1.1 * h];
+            let (lo, hi) = p.bounds();
+            let n_ax: [usize; 3] = std::array::from_fn(|d| ((hi[d] - lo[d] + 2.0 * h) / w[d]).ceil() as usize);
+            for k in 0..n_ax[2] {
+                for j in 0..n_ax[1] {
+                    for i in 0..n_ax[0] {
+                        let c0 =
+                            [lo[0] - h + i as f64 * w[0], lo[1] - h + j as f64 * w[1], lo[2] - h + k as f64 * w[2]];
+                        let centre = [c0[0] + 0.5 * w[0], c0[1] + 0.5 * w[1], c0[2] + 0.5 * w[2]];
+                        if p.signed_distance(centre).abs() > 1.2 * h {
+                            continue;
+                        }
+                        cells += 1;
+                        for n in [4, 6, 8] {
+                            let mut all = 0;
+                            for c in 0..n {
+                                for b in 0..n {
+                                    for a in 0..n {
+                                        let x = [
+                                            c0[0] + (a as f64 + 0.5) / n as f64 * w[0],
+                                            c0[1] + (b as f64 + 0.5) / n as f64 * w[1],
+                                            c0[2] + (c as f64 + 0.5) / n as f64 * w[2],
+                                        ];
+                                        all += usize::from(p.signed_distance(x) < 0.0);
+                                    }
+                                }
+                            }
+                            cut += usize::from(all > 0 && all < n * n * n);
+                            assert_eq!(inside_samples(&p, c0, w, n), all, "cell {c0:?} widths {w:?}, {n} samples");
+                        }
+                    }
+                }
+            }
+        }
+        // the surface really passes through many of the cells checked
+        assert!(cells > 1000 && cut > 1000, "{cells} cells, {cut} cut");
+    }
 }
