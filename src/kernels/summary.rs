@@ -37,6 +37,12 @@ impl Totals {
     }
 }
 
+thread_local! {
+    /// Per worker: the material masses of the two cell planes around a node plane (`sums`),
+    /// kept between calls so the totals allocate nothing after the first.
+    static NODE_PLANE_MASSES: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Sums the totals of this box, exactly (so that the ranks' sums add to the single-box sum
 /// bit for bit; [`Totals::from_sums`] rounds them). Cells count once, in the box that holds
 /// them; nodes count once, in the box that owns them (`Grid::owned_nodes`), and a node's mass
@@ -59,28 +65,53 @@ pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [Exact
     });
     let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
     let owned: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.owned_nodes(d));
+    let massive: Vec<&MaterialFields> = mats.iter().filter(|m| !m.is_void()).collect();
+    let nm = massive.len();
+    let dims = grid.cdim();
+    // the buffer's slot of each material's mass in cell (ci, cj) of cell plane k - 1 + `slot`
+    let at = |slot: usize, ci: usize, cj: usize| ((slot * dims[1] + cj) * dims[0] + ci) * nm;
     let node = plane_exact_sums::<4, _>(owned[2].clone(), |k, acc| {
-        for j in owned[1].clone() {
-            for i in owned[0].clone() {
-                let mut m = 0.0;
-                super::cells_around(&inside, [i, j, k], |ci, cj, ck| {
-                    let c = grid.c(ci, cj, ck);
-                    let v = grid.volume(ci, cj, ck);
-                    for mf in mats {
-                        if !mf.is_void() {
-                            m += mf.vf_at(c) * mf.density[c] * v;
+        NODE_PLANE_MASSES.with(|buf| {
+            // Each material's mass in the two cell planes around node plane k, computed once
+            // per cell here instead of once for each of the cell's 8 nodes; a node then adds
+            // them in the order it did before (cell by cell, material by material), so the
+            // sums are the same bits.
+            let mut buf = buf.borrow_mut();
+            buf.resize(2 * dims[0] * dims[1] * nm, 0.0);
+            for (slot, ck) in [k - 1, k].into_iter().enumerate() {
+                if !inside[2].contains(&ck) {
+                    continue;
+                }
+                for cj in inside[1].clone() {
+                    for ci in inside[0].clone() {
+                        let c = grid.c(ci, cj, ck);
+                        let v = grid.volume(ci, cj, ck);
+                        let base = at(slot, ci, cj);
+                        for (q, mf) in massive.iter().enumerate() {
+                            buf[base + q] = mf.vf_at(c) * mf.density[c] * v;
                         }
                     }
-                });
-                m *= 0.125;
-                let n = grid.n(i, j, k);
-                let u = [vel[0][n], vel[1][n], vel[2][n]];
-                acc[0].add(m * u[0]);
-                acc[1].add(m * u[1]);
-                acc[2].add(m * u[2]);
-                acc[3].add(0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
+                }
             }
-        }
+            for j in owned[1].clone() {
+                for i in owned[0].clone() {
+                    let mut m = 0.0;
+                    super::cells_around(&inside, [i, j, k], |ci, cj, ck| {
+                        let base = at(ck + 1 - k, ci, cj);
+                        for x in &buf[base..base + nm] {
+                            m += x;
+                        }
+                    });
+                    m *= 0.125;
+                    let n = grid.n(i, j, k);
+                    let u = [vel[0][n], vel[1][n], vel[2][n]];
+                    acc[0].add(m * u[0]);
+                    acc[1].add(m * u[1]);
+                    acc[2].add(m * u[2]);
+                    acc[3].add(0.5 * m * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
+                }
+            }
+        })
     });
     let [m, ie] = std::mem::take(&mut cell);
     let [px, py, pz, ke] = node;
