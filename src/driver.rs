@@ -199,7 +199,7 @@ impl Solver {
         for mf in &mut self.fields.mats {
             if self.poison_ghosts {
                 for a in mf.arrays_mut() {
-                    halo::poison_cells(g, a);
+                    halo::poison(g, a, CELL);
                 }
             }
             halo::refresh_axis(g, &mut mf.vf, CELL, halo::EVEN, edges, dir);
@@ -218,8 +218,9 @@ impl Solver {
     }
 
     /// Checking aid: when on, every ghost of the material state arrays is set to NaN before each
-    /// sweep's refresh and after the remap, so a kernel that reads a material ghost nobody
-    /// refreshed for it turns the result into NaN (tests compare such a run bit for bit with an
+    /// sweep's refresh and after the remap, and every ghost of the node velocities before each
+    /// momentum sweep's refresh, so a kernel that reads such a ghost nobody refreshed for it
+    /// turns the result into NaN (tests compare such a run bit for bit with an
     /// ordinary one). Off by default; it costs a pass over every array per sweep.
     #[doc(hidden)]
     pub fn poison_stale_ghosts(&mut self, on: bool) {
@@ -601,7 +602,17 @@ impl Solver {
                 // the extra quantities' face fluxes are read; the momentum work lives in them
                 f.swap_momentum_loan();
             });
-            timed!(self, 8, self.halo_velocity(true));
+            // the momentum sweep reads its nodes' neighbours along `dir` only (the full refresh
+            // follows the last sweep)
+            timed!(self, 8, {
+                let (g, edges) = (&self.grid, &self.edges);
+                for (d, a) in self.fields.velocity1.iter_mut().enumerate() {
+                    if self.poison_ghosts {
+                        halo::poison(g, a, NODE);
+                    }
+                    halo::refresh_axis(g, a, NODE, halo::odd(d), edges, dir);
+                }
+            });
             timed!(self, 7, {
                 let (g, edges) = (&self.grid, &self.edges);
                 let bc = &edges.bc;
@@ -662,7 +673,7 @@ impl Solver {
         if self.poison_ghosts {
             for mf in &mut self.fields.mats {
                 for a in mf.arrays_mut() {
-                    halo::poison_cells(&self.grid, a);
+                    halo::poison(&self.grid, a, CELL);
                 }
             }
         }

@@ -204,18 +204,21 @@ fn oversized_grids_fail_before_allocating() {
     make(32, 64 << 20).initialize().unwrap();
 }
 
-/// Issue 10: before each remap sweep the material ghosts are refreshed only across the faces
-/// normal to the sweep (`Solver::halo_materials`). A run in which every material ghost is set
-/// to NaN before each sweep's refresh and after each remap (`poison_stale_ghosts`) gives the
-/// same bits as an ordinary run, so no kernel reads a material ghost that was not refreshed
+/// Issue 10: before each remap sweep the material ghosts, and before each momentum sweep the
+/// node velocities' ghosts, are refreshed only across the faces normal to the sweep
+/// (`Solver::halo_materials`, `Solver::remap`). A run in which those ghosts are all set to NaN
+/// before each such refresh, and the material ghosts after each remap (`poison_stale_ghosts`),
+/// gives the same bits as an ordinary run, so no kernel reads a ghost that was not refreshed
 /// for it. Cases: the Forrestal shot (projectile on two symmetry planes, outflow faces), the
 /// yawed shot (one symmetry plane, the body off the axis), the projectile striking a bar
-/// (rebar particles) and the Taylor bar (solid, void, symmetry), each coarsened.
+/// (rebar particles), the Taylor bar (solid, void, symmetry) and Noh (gas, inflow through
+/// outflow faces), each coarsened.
 #[test]
-fn no_kernel_reads_stale_material_ghosts() {
+fn no_kernel_reads_stale_ghosts() {
     fn run(rel: &str, cell: Option<f64>, cycles: u64, poison: bool) -> Vec<u64> {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(rel);
-        let text = std::fs::read_to_string(&path).unwrap();
+        // Noh coarsened to 16^3 (gas, symmetry and outflow faces)
+        let text = std::fs::read_to_string(&path).unwrap().replace("cells = 64", "cells = 16");
         let (mut sim, _) = cel3d::scene::parse_scaled(&text, &path, cell).unwrap();
         sim.threads = 1;
         sim.initialize().unwrap();
@@ -239,6 +242,7 @@ fn no_kernel_reads_stale_material_ghosts() {
         ("scenes/hard_cases/yaw5.toml", Some(0.032), 40),
         ("scenes/rebar/projectile_strikes_bar.toml", Some(0.01), 40),
         ("scenes/validation/taylor_42crmo4.toml", None, 60),
+        ("scenes/verification/noh.toml", None, 60),
     ];
     for (scene, cell, cycles) in cases {
         let plain = run(scene, cell, cycles, false);

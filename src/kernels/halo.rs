@@ -139,19 +139,21 @@ pub fn refresh_axis(grid: &Grid, a: &mut [f64], loc: [Loc; 3], odd: [bool; 3], e
     }
 }
 
-/// Sets every ghost entry of the cell array `a` to NaN (a check that no kernel reads ghosts it
-/// did not refresh: see `Solver::poison_stale_ghosts`).
-pub fn poison_cells(grid: &Grid, a: &mut [f64]) {
+/// Sets every ghost entry of the array `a` (cells or nodes, `loc` CELL or NODE) to NaN: a check
+/// that no kernel reads ghosts it did not refresh (see `Solver::poison_stale_ghosts`).
+pub fn poison(grid: &Grid, a: &mut [f64], loc: [Loc; 3]) {
     if a.is_empty() {
         return;
     }
-    let dims = grid.cdim();
-    let interior = |d: usize, i: usize| (GHOST..GHOST + grid.cells[d]).contains(&i);
+    let nodes = loc.contains(&Loc::Node);
+    let (dims, stride) = if nodes { (grid.ndim(), grid.nstride()) } else { (grid.cdim(), grid.cstride()) };
+    let last = |d: usize| GHOST + grid.cells[d] + usize::from(nodes);
+    let interior = |d: usize, i: usize| (GHOST..last(d)).contains(&i);
     for k in 0..dims[2] {
         for j in 0..dims[1] {
             for i in 0..dims[0] {
                 if !(interior(0, i) && interior(1, j) && interior(2, k)) {
-                    a[grid.c(i, j, k)] = f64::NAN;
+                    a[i * stride[0] + j * stride[1] + k * stride[2]] = f64::NAN;
                 }
             }
         }
