@@ -5,6 +5,8 @@
 #   convergence.png, error_vs_cost.png               (tools/convergence.py, ~12 min)
 #   rc_slab_residual.png                             (tools/plot_rc_slab.py, from the runs of
 #                                                     bash tools/rc_slab.sh 0.02, ~40 min)
+#   rc_slab_residual_10mm.png                        (tools/plot_rc_slab.py --table, from the
+#                                                     measured rows in docs/data/rc_slab_residual.csv)
 #   rc_slab_fc.png, rc_slab_thickness.png            (tools/plot_rc_slab_series.py, from the
 #                                                     half-cell-contact fc and thickness runs,
 #                                                     ~50 + ~70 min)
@@ -32,6 +34,7 @@ if [ ! -f output/rc-slab/h0.02/v1500/summary.json ]; then
   bash tools/rc_slab.sh 0.02
 fi
 python3 tools/plot_rc_slab.py output/rc-slab/h0.02 --out docs/img/rc_slab_residual.png
+python3 tools/plot_rc_slab.py --table docs/data/rc_slab_residual.csv --out docs/img/rc_slab_residual_10mm.png
 half=output/rc-slab-half
 if [ ! -f $half/h0.02/v1500-fc20/summary.json ]; then
   CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" bash tools/rc_slab.sh 0.02 $half \

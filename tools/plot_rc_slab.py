@@ -52,7 +52,7 @@ def main():
     a = ap.parse_args()
     if not a.roots and not a.table:
         ap.error("give RUN_ROOT directories or --table")
-    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig, ax = plt.subplots(figsize=(8.6, 4.4))
     ax.plot([1200, 1500], [450, 580], "k-", lw=1, label="seed, with rebar (3 mm cells)")
     ax.plot([1200, 1500], [550, 700], "k--", lw=1, label="seed, without rebar")
     markers = "osd^v"
@@ -90,7 +90,7 @@ def main():
     ax.set_ylabel("residual velocity (m/s)")
     ax.set_title("9.7 kg CRH-1.2 ogive through a 1.0 m 48 MPa slab")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     fig.savefig(a.out, dpi=120)
     print("wrote", a.out)
