@@ -183,6 +183,13 @@ macro_rules! timed {
     }};
 }
 
+/// Sets every ghost of a material's state arrays to NaN (`Solver::poison_stale_ghosts`).
+fn poison_material(grid: &Grid, mf: &mut crate::fields::MaterialFields) {
+    for a in mf.arrays_mut() {
+        halo::poison(grid, a, CELL);
+    }
+}
+
 impl Solver {
     /// True when any material has mass (otherwise stepping only advances the clock).
     fn has_mass(&self) -> bool {
@@ -198,9 +205,7 @@ impl Solver {
         let (g, edges) = (&self.grid, &self.edges);
         for mf in &mut self.fields.mats {
             if self.poison_ghosts {
-                for a in mf.arrays_mut() {
-                    halo::poison(g, a, CELL);
-                }
+                poison_material(g, mf);
             }
             halo::refresh_axis(g, &mut mf.vf, CELL, halo::EVEN, edges, dir);
             halo::refresh_axis(g, &mut mf.density, CELL, halo::EVEN, edges, dir);
@@ -232,6 +237,18 @@ impl Solver {
         let v = if which1 { &mut self.fields.velocity1 } else { &mut self.fields.velocity0 };
         for (d, a) in v.iter_mut().enumerate() {
             halo::refresh(g, a, NODE, halo::odd(d), edges);
+        }
+    }
+
+    /// Refreshes the end-of-step velocities' ghosts across the faces normal to `dir` only (what
+    /// the momentum sweep along `dir` reads); poisoned first under `poison_stale_ghosts`.
+    fn halo_velocity1_along(&mut self, dir: usize) {
+        let (g, edges) = (&self.grid, &self.edges);
+        for (d, a) in self.fields.velocity1.iter_mut().enumerate() {
+            if self.poison_ghosts {
+                halo::poison(g, a, NODE);
+            }
+            halo::refresh_axis(g, a, NODE, halo::odd(d), edges, dir);
         }
     }
 
@@ -604,15 +621,7 @@ impl Solver {
             });
             // the momentum sweep reads its nodes' neighbours along `dir` only (the full refresh
             // follows the last sweep)
-            timed!(self, 8, {
-                let (g, edges) = (&self.grid, &self.edges);
-                for (d, a) in self.fields.velocity1.iter_mut().enumerate() {
-                    if self.poison_ghosts {
-                        halo::poison(g, a, NODE);
-                    }
-                    halo::refresh_axis(g, a, NODE, halo::odd(d), edges, dir);
-                }
-            });
+            timed!(self, 8, self.halo_velocity1_along(dir));
             timed!(self, 7, {
                 let (g, edges) = (&self.grid, &self.edges);
                 let bc = &edges.bc;
@@ -672,9 +681,7 @@ impl Solver {
         self.fields.swap_cell_loan();
         if self.poison_ghosts {
             for mf in &mut self.fields.mats {
-                for a in mf.arrays_mut() {
-                    halo::poison(&self.grid, a, CELL);
-                }
+                poison_material(&self.grid, mf);
             }
         }
         self.halo_velocity(true);

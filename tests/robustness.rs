@@ -247,6 +247,6 @@ fn no_kernel_reads_stale_ghosts() {
     for (scene, cell, cycles) in cases {
         let plain = run(scene, cell, cycles, false);
         let poisoned = run(scene, cell, cycles, true);
-        assert!(plain == poisoned, "{scene}: a run with NaN in its unrefreshed material ghosts differs");
+        assert!(plain == poisoned, "{scene}: a run with NaN in its unrefreshed ghosts differs");
     }
 }

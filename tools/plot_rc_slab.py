@@ -2,7 +2,7 @@
 """Residual velocity against striking velocity, reinforced and plain slab (seed section 5).
 
 Usage: python3 tools/plot_rc_slab.py RUN_ROOT [RUN_ROOT ...] --out docs/img/rc_slab_residual.png
-       python3 tools/plot_rc_slab.py --table docs/data/rc_slab_residual_10mm.csv \
+       python3 tools/plot_rc_slab.py --table docs/data/rc_slab_residual.csv \
            --out docs/img/rc_slab_residual_10mm.png
 
 With --table the points come from a CSV of measured results (columns cell_m, rebar (0/1),
@@ -44,6 +44,15 @@ def load(root, name):
     return sum(x * x for x in v) ** 0.5, False
 
 
+def draw(ax, pts, marker, colour, label):
+    """One series of (striking, residual, done) points: a line, filled markers for finished
+    runs, open ones for runs still in the slab, and a legend entry."""
+    ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", color=colour, lw=0.8)
+    for v, y, done in pts:
+        ax.plot(v, y, marker, color=colour, mfc=colour if done else "none")
+    ax.plot([], [], marker + "-", color=colour, label=f"cel3d {label}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("roots", nargs="*")
@@ -63,12 +72,7 @@ def main():
             pts = [(v, x) for v, x in pts if x is not None]
             if not pts:
                 continue
-            xs = [v for v, _ in pts]
-            ys = [x[0] for _, x in pts]
-            ax.plot(xs, ys, "-", color=colour, lw=0.8)
-            for v, (y, done) in pts:
-                ax.plot(v, y, markers[r % 5], color=colour, mfc=colour if done else "none")
-            ax.plot([], [], markers[r % 5] + "-", color=colour, label=f"cel3d {label}, {cell} m cells")
+            draw(ax, [(v, y, done) for v, (y, done) in pts], markers[r % 5], colour, f"{label}, {cell} m cells")
     if a.table:
         rows = [r for r in csv.DictReader(open(a.table))]
         cells = sorted({r["cell_m"] for r in rows}, key=float)
@@ -79,12 +83,8 @@ def main():
                     for x in rows
                     if x["cell_m"] == cell and x["rebar"] == rebar
                 )
-                if not pts:
-                    continue
-                ax.plot([p[0] for p in pts], [p[1] for p in pts], "-", color=colour, lw=0.8)
-                for v, y, done in pts:
-                    ax.plot(v, y, markers[r % 5], color=colour, mfc=colour if done else "none")
-                ax.plot([], [], markers[r % 5] + "-", color=colour, label=f"cel3d {label}, {cell} m cells")
+                if pts:
+                    draw(ax, pts, markers[r % 5], colour, f"{label}, {cell} m cells")
     ax.plot([], [], "o", color="grey", mfc="none", label="open: still in the slab at the end time")
     ax.set_xlabel("striking velocity (m/s)")
     ax.set_ylabel("residual velocity (m/s)")
