@@ -23,7 +23,7 @@
 use crate::error::{CelError, Result, Status};
 use crate::fields::MaterialFields;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
-use crate::kernels::strength::{PLASTIC_STRAIN, gradient, radial_return, trial_stress};
+use crate::kernels::strength::{PLASTIC_STRAIN, gradients, radial_return, trial_stress};
 use crate::materials::{Model, Strength};
 use crate::mesh::Grid;
 use crate::rebar::{Particles, overlaps_in};
@@ -346,8 +346,7 @@ pub fn update(
             let k = c / stride[2];
             let j = (c % stride[2]) / stride[1];
             let i = c % stride[1];
-            let g = gradient(grid, v0, v1, i, j, k);
-            let h = gradient(grid, v1, v1, i, j, k);
+            let (g, h) = gradients(grid, v0, v1, i, j, k);
             let occ = occupied.get(c).copied().unwrap_or(0.0);
             let crack = rho_then[c] > 0.0
                 && rho_now[c] > 0.0

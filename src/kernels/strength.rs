@@ -46,10 +46,20 @@ pub fn component(a: usize, b: usize) -> usize {
     }
 }
 
-/// Velocity gradient G[a][b] = d u_a / d x_b of cell (i, j, k) from the time-centred velocity.
+/// The two velocity gradients G[a][b] = d u_a / d x_b of cell (i, j, k) that the stress
+/// update uses, from one evaluation of each face velocity: the time-centred one (from the
+/// mean of `v0` and `v1`) and the end-of-step one (from `v1`). The end-of-step one is written
+/// as the time-centred form with v1 in both places, so it has the same bits as that form.
 #[inline(always)]
-pub fn gradient(grid: &Grid, v0: &[Vec<f64>; 3], v1: &[Vec<f64>; 3], i: usize, j: usize, k: usize) -> [[f64; 3]; 3] {
-    let mut g = [[0.0; 3]; 3];
+pub fn gradients(
+    grid: &Grid,
+    v0: &[Vec<f64>; 3],
+    v1: &[Vec<f64>; 3],
+    i: usize,
+    j: usize,
+    k: usize,
+) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
+    let (mut mid, mut end) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
     let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
     for a in 0..3 {
         for b in 0..3 {
@@ -59,13 +69,15 @@ pub fn gradient(grid: &Grid, v0: &[Vec<f64>; 3], v1: &[Vec<f64>; 3], i: usize, j
                 1 => jp += 1,
                 _ => kp += 1,
             }
-            let hi =
-                super::face_velocity(grid, &v0[a], b, ip, jp, kp) + super::face_velocity(grid, &v1[a], b, ip, jp, kp);
-            let lo = super::face_velocity(grid, &v0[a], b, i, j, k) + super::face_velocity(grid, &v1[a], b, i, j, k);
-            g[a][b] = 0.5 * (hi - lo) / w[b];
+            let (hi0, hi1) =
+                (super::face_velocity(grid, &v0[a], b, ip, jp, kp), super::face_velocity(grid, &v1[a], b, ip, jp, kp));
+            let (lo0, lo1) =
+                (super::face_velocity(grid, &v0[a], b, i, j, k), super::face_velocity(grid, &v1[a], b, i, j, k));
+            mid[a][b] = 0.5 * ((hi0 + hi1) - (lo0 + lo1)) / w[b];
+            end[a][b] = 0.5 * ((hi1 + hi1) - (lo1 + lo1)) / w[b];
         }
     }
-    g
+    (mid, end)
 }
 
 #[inline(always)]
@@ -186,7 +198,7 @@ pub fn update(
                     }
                     return;
                 }
-                let g = gradient(grid, v0, v1, i, j, k);
+                let (g, g_end) = gradients(grid, v0, v1, i, j, k);
                 let mut s = [0.0; 6];
                 for (q, o) in ex[..6].iter().enumerate() {
                     s[q] = o.get(c);
@@ -206,8 +218,7 @@ pub fn update(
                 // amplify every elastic mode by sqrt(1 + (omega dt)^2 / 2) per step (measured:
                 // a steel block at rest grew round-off to 10 m/s in 600 steps); with the
                 // end-of-step rate it is the symplectic Euler pair, neutrally stable under CFL
-                let g = gradient(grid, v1, v1, i, j, k);
-                let (trial, rate) = trial_stress(s, &g, dt, g_mod);
+                let (trial, rate) = trial_stress(s, &g_end, dt, g_mod);
                 let ep = ex[PLASTIC_STRAIN].get(c);
                 let (t, dep) = if let Strength::Hjc(h) = &model {
                     let damage = ex[DAMAGE].get(c);
