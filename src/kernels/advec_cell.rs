@@ -67,6 +67,29 @@ fn distribute(take: f64, grp: &[usize], weight: &[f64], cap: &[f64], share: &mut
     }
 }
 
+/// The material that fills the `donor` cell alone (fraction exactly 1, every other remapped
+/// material exactly 0) and the cells on both sides of it along the sweep, if there is one:
+/// its face takes the whole volume the donor may give. Particle-carried materials do not
+/// count (they do not take part in the sharing).
+#[inline(always)]
+fn alone(mats: &[MaterialFields], donor: usize, upwind: usize, downwind: usize) -> Option<usize> {
+    let mut found = None;
+    for (m, mf) in mats.iter().enumerate() {
+        if mf.carried {
+            continue;
+        }
+        let f = &mf.vf;
+        if f[donor] == 0.0 {
+            continue;
+        }
+        if found.is_some() || !(f[donor] == 1.0 && f[upwind] == 1.0 && f[downwind] == 1.0) {
+            return None;
+        }
+        found = Some(m);
+    }
+    found
+}
+
 /// Volume fraction below which a material's residue in a cell is flushed (see `update`).
 pub const VF_FLUSH: f64 = 1e-20;
 
@@ -129,6 +152,8 @@ pub fn fluxes(
     mass_flux: &mut [f64],
 ) {
     let multi = mats.len() > 1;
+    // any material with extra quantities (the chunk records their fluxes' inputs)
+    let extras = mats.iter().any(|m| !m.extra.is_empty());
     let mut outs: Vec<[Option<Out>; 3]> = Vec::new();
     let mut extra_outs: Vec<Vec<Out>> = Vec::new();
     for f in mat_flux.iter_mut() {
@@ -142,135 +167,151 @@ pub fn fluxes(
     let nmat = mats.len();
     let hi = |ax: usize| grid.irange(ax).end + usize::from(ax == dir);
     let kr = GHOST..hi(2);
-    // Everything of face (i, j, k) but the extra quantities' fluxes, whose inputs (the flux's
-    // direction; each material's mass flux, mass Courant number and whether it is limited) go
-    // to entry t of the chunk
-    let face_fluxes = |i: usize, j: usize, k: usize, t: usize, chunk: &mut FluxChunk| {
-        let mut share = [0.0; crate::materials::MAX_MATERIALS];
-        let f = grid.n(i, j, k);
-        let c = grid.c(i, j, k) as isize;
-        // the volume the materials the remap moves (not the particle-carried ones)
-        // take through a face
-        let moved = |f: usize| vol_flux[f] - carried.get(f).copied().unwrap_or(0.0);
-        let flux = moved(f);
-        let (donor, upwind, downwind) = if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
-        let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
-        // Fuzzy share of |flux| among the donor's materials: weights are the donor's
-        // volume fractions reconstructed to the face (van Leer, bounded to [0, 1]), so
-        // an interface moving through the grid is not smeared like first-order upwind;
-        // priority groups drain in order; no material gives more than it has.
-        if multi {
-            let sigma = (flux.abs() / pre[donor]).min(1.0);
-            // the donor's total outflow this sweep (it may lose volume through both
-            // faces): each face may take at most its proportional part of a material
-            let nsd = ns_dir as isize;
-            let fi = f as isize;
-            let (lo_face, hi_face) = if flux > 0.0 { (fi - nsd, fi) } else { (fi, fi + nsd) };
-            let out_total = moved(hi_face as usize).max(0.0) + (-moved(lo_face as usize)).max(0.0);
-            let part = if out_total > 0.0 { (flux.abs() / out_total).min(1.0) } else { 1.0 };
-            let mut weight = [0.0; crate::materials::MAX_MATERIALS];
-            let mut cap = [0.0; crate::materials::MAX_MATERIALS];
-            for m in 0..nmat {
-                // particle-carried materials move with their particles (`carried`)
-                if mats[m].carried {
-                    continue;
-                }
-                let f = &mats[m].vf;
-                let face = if compress {
-                    hyper_c(f[upwind], f[donor], f[downwind], sigma)
-                } else {
-                    f[donor] + van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma)
-                };
-                weight[m] = face.clamp(0.0, 1.0).min(f[donor] * 1e6);
-                cap[m] = f[donor] * pre[donor] * part;
-            }
-            let mut left = flux.abs();
-            for grp in groups {
-                let gcap: f64 = grp.iter().map(|&m| cap[m]).sum();
-                let take = left.min(gcap);
-                distribute(take, grp, &weight, &cap, &mut share);
-                left -= take;
-            }
-        } else {
-            share[0] = flux.abs();
-        }
-        let sgn = if flux > 0.0 { 1.0 } else { -1.0 };
-        let mut total_mass = 0.0;
-        for m in 0..nmat {
-            let mf = &mats[m];
-            let dvm = sgn * share[m];
-            if let Some(o) = &outs[m][0] {
-                o.set(f, dvm);
-            }
-            if mf.is_void() {
-                continue;
-            }
-            let (mut mflux, mut eflux) = (0.0, 0.0);
-            let mut sigma_m = 0.0;
-            let mut present = false;
-            if dvm != 0.0 {
-                let fd = mf.vf_at(donor);
-                present = mf.vf_at(upwind) > VF_PRESENT && mf.vf_at(downwind) > VF_PRESENT;
-                let rho = &mf.density;
-                let e = &mf.sie;
-                let sigma = (dvm.abs() / (fd * pre[donor])).min(1.0);
-                let lim =
-                    if present { van_leer(rho[donor] - rho[upwind], rho[downwind] - rho[donor], sigma) } else { 0.0 };
-                mflux = dvm * (rho[donor] + lim);
-                let held = rho[donor] * fd * pre[donor];
-                sigma_m = if held > 0.0 { (mflux.abs() / held).min(1.0) } else { 1.0 };
-                let lim_e = if present { van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m) } else { 0.0 };
-                eflux = mflux * (e[donor] + lim_e);
-            }
-            outs[m][1].as_ref().unwrap().set(f, mflux);
-            outs[m][2].as_ref().unwrap().set(f, eflux);
-            chunk.mass[m][t] = mflux;
-            chunk.sigma[m][t] = sigma_m;
-            chunk.limited[m][t] = present && mflux != 0.0;
-            total_mass += mflux;
-        }
-        chunk.inflow[t] = flux > 0.0;
-        mass_o.set(f, total_mass);
-    };
+    // Row by row in chunks of CHUNK faces: first each face's fluxes but the extra quantities'
+    // (recording their inputs at the face's entry t of the chunk: the flux's direction, each
+    // material's mass flux, mass Courant number and whether it is limited), then the extra
+    // quantities' fluxes, one quantity at a time over the chunk
     let faces = GHOST..hi(0);
     for_planes(kr, |k| {
-        let mut chunk = FluxChunk {
-            inflow: [false; CHUNK],
-            mass: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
-            sigma: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
-            limited: [[false; CHUNK]; crate::materials::MAX_MATERIALS],
-        };
-        for j in GHOST..hi(1) {
-            for i0 in faces.clone().step_by(CHUNK) {
-                let len = CHUNK.min(faces.end - i0);
-                for t in 0..len {
-                    face_fluxes(i0 + t, j, k, t, &mut chunk);
-                }
-                // stress, plastic strain and damage ride with the mass, like the energy: one
-                // loop over the chunk's contiguous faces per quantity
-                let f0 = grid.n(i0, j, k);
-                // the cells at offsets -2, -1, 0 and +1 along dir from each face's upper cell
-                let (cs, c0) = (cs as usize, grid.c(i0, j, k));
-                let inflow = &chunk.inflow[..len];
-                for (m, mf) in mats.iter().enumerate() {
-                    let (mflux, sigma, limited) =
-                        (&chunk.mass[m][..len], &chunk.sigma[m][..len], &chunk.limited[m][..len]);
-                    for (x, o) in mf.extra.iter().zip(&extra_outs[m]) {
-                        // SAFETY: the faces of row (j, k) belong to this plane's task alone.
-                        let o = unsafe { o.slice(f0, len) };
-                        let at = |offset: usize| &x[c0 + offset - 2 * cs..c0 + offset - 2 * cs + len];
-                        let (x_m2, x_m1, x_0, x_p1) = (at(0), at(cs), at(2 * cs), at(3 * cs));
-                        for t in 0..len {
-                            let (donor, upwind, downwind) =
-                                if inflow[t] { (x_m1[t], x_m2[t], x_0[t]) } else { (x_0[t], x_p1[t], x_m1[t]) };
-                            let lim =
-                                if limited[t] { van_leer(donor - upwind, downwind - donor, sigma[t]) } else { 0.0 };
-                            o[t] = mflux[t] * (donor + lim);
+        // each material's share of a face's volume (m^3); every face writes every entry the
+        // sharing gives (all materials, or the one of a single-material scene)
+        let mut share = [0.0; crate::materials::MAX_MATERIALS];
+        FLUX_CHUNK.with_borrow_mut(|chunk| {
+            for j in GHOST..hi(1) {
+                for i0 in faces.clone().step_by(CHUNK) {
+                    let len = CHUNK.min(faces.end - i0);
+                    for t in 0..len {
+                        let i = i0 + t;
+                        let f = grid.n(i, j, k);
+                        let c = grid.c(i, j, k) as isize;
+                        // the volume the materials the remap moves (not the particle-carried ones)
+                        // take through a face
+                        let moved = |f: usize| vol_flux[f] - carried.get(f).copied().unwrap_or(0.0);
+                        let flux = moved(f);
+                        let (donor, upwind, downwind) =
+                            if flux > 0.0 { (c - cs, c - 2 * cs, c) } else { (c, c + cs, c - cs) };
+                        let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
+                        // Fuzzy share of |flux| among the donor's materials: weights are the donor's
+                        // volume fractions reconstructed to the face (van Leer, bounded to [0, 1]), so
+                        // an interface moving through the grid is not smeared like first-order upwind;
+                        // priority groups drain in order; no material gives more than it has.
+                        if multi {
+                            // the donor's total outflow this sweep (it may lose volume through both
+                            // faces): each face may take at most its proportional part of a material
+                            let nsd = ns_dir as isize;
+                            let fi = f as isize;
+                            let (lo_face, hi_face) = if flux > 0.0 { (fi - nsd, fi) } else { (fi, fi + nsd) };
+                            let out_total = moved(hi_face as usize).max(0.0) + (-moved(lo_face as usize)).max(0.0);
+                            let part = if out_total > 0.0 { (flux.abs() / out_total).min(1.0) } else { 1.0 };
+                            if let Some(m) = alone(mats, donor, upwind, downwind) {
+                                // what the sharing below gives such a face, bit for bit: the material's
+                                // weight is 1 and its cap the donor's part, every other's weight and cap 0
+                                share[..nmat].fill(0.0);
+                                share[m] = flux.abs().min(pre[donor] * part);
+                            } else {
+                                let sigma = (flux.abs() / pre[donor]).min(1.0);
+                                let mut weight = [0.0; crate::materials::MAX_MATERIALS];
+                                let mut cap = [0.0; crate::materials::MAX_MATERIALS];
+                                for m in 0..nmat {
+                                    // particle-carried materials move with their particles (`carried`)
+                                    if mats[m].carried {
+                                        continue;
+                                    }
+                                    let f = &mats[m].vf;
+                                    let face = if compress {
+                                        hyper_c(f[upwind], f[donor], f[downwind], sigma)
+                                    } else {
+                                        f[donor] + van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma)
+                                    };
+                                    weight[m] = face.clamp(0.0, 1.0).min(f[donor] * 1e6);
+                                    cap[m] = f[donor] * pre[donor] * part;
+                                }
+                                let mut left = flux.abs();
+                                for grp in groups {
+                                    let gcap: f64 = grp.iter().map(|&m| cap[m]).sum();
+                                    let take = left.min(gcap);
+                                    distribute(take, grp, &weight, &cap, &mut share);
+                                    left -= take;
+                                }
+                            }
+                        } else {
+                            share[0] = flux.abs();
+                        }
+                        let sgn = if flux > 0.0 { 1.0 } else { -1.0 };
+                        let mut total_mass = 0.0;
+                        for m in 0..nmat {
+                            let mf = &mats[m];
+                            let dvm = sgn * share[m];
+                            if let Some(o) = &outs[m][0] {
+                                o.set(f, dvm);
+                            }
+                            if mf.is_void() {
+                                continue;
+                            }
+                            let (mut mflux, mut eflux) = (0.0, 0.0);
+                            let mut sigma_m = 0.0;
+                            let mut present = false;
+                            if dvm != 0.0 {
+                                let fd = mf.vf_at(donor);
+                                present = mf.vf_at(upwind) > VF_PRESENT && mf.vf_at(downwind) > VF_PRESENT;
+                                let rho = &mf.density;
+                                let e = &mf.sie;
+                                let sigma = (dvm.abs() / (fd * pre[donor])).min(1.0);
+                                let lim = if present {
+                                    van_leer(rho[donor] - rho[upwind], rho[downwind] - rho[donor], sigma)
+                                } else {
+                                    0.0
+                                };
+                                mflux = dvm * (rho[donor] + lim);
+                                let held = rho[donor] * fd * pre[donor];
+                                sigma_m = if held > 0.0 { (mflux.abs() / held).min(1.0) } else { 1.0 };
+                                let lim_e = if present {
+                                    van_leer(e[donor] - e[upwind], e[downwind] - e[donor], sigma_m)
+                                } else {
+                                    0.0
+                                };
+                                eflux = mflux * (e[donor] + lim_e);
+                            }
+                            outs[m][1].as_ref().unwrap().set(f, mflux);
+                            outs[m][2].as_ref().unwrap().set(f, eflux);
+                            if extras {
+                                chunk.mass[m][t] = mflux;
+                                chunk.sigma[m][t] = sigma_m;
+                                chunk.limited[m][t] = present && mflux != 0.0;
+                            }
+                            total_mass += mflux;
+                        }
+                        if extras {
+                            chunk.inflow[t] = flux > 0.0;
+                        }
+                        mass_o.set(f, total_mass);
+                    }
+                    // stress, plastic strain and damage ride with the mass, like the energy: one
+                    // loop over the chunk's contiguous faces per quantity
+                    let f0 = grid.n(i0, j, k);
+                    // the cells at offsets -2, -1, 0 and +1 along dir from each face's upper cell
+                    let (cs, c0) = (cs as usize, grid.c(i0, j, k));
+                    let inflow = &chunk.inflow[..len];
+                    for (m, mf) in mats.iter().enumerate() {
+                        let (mflux, sigma, limited) =
+                            (&chunk.mass[m][..len], &chunk.sigma[m][..len], &chunk.limited[m][..len]);
+                        for (x, o) in mf.extra.iter().zip(&extra_outs[m]) {
+                            // SAFETY: the faces of row (j, k) belong to this plane's task alone.
+                            let o = unsafe { o.slice(f0, len) };
+                            let at = |offset: usize| &x[c0 + offset - 2 * cs..c0 + offset - 2 * cs + len];
+                            let (x_m2, x_m1, x_0, x_p1) = (at(0), at(cs), at(2 * cs), at(3 * cs));
+                            for t in 0..len {
+                                let (donor, upwind, downwind) =
+                                    if inflow[t] { (x_m1[t], x_m2[t], x_0[t]) } else { (x_0[t], x_p1[t], x_m1[t]) };
+                                let lim =
+                                    if limited[t] { van_leer(donor - upwind, downwind - donor, sigma[t]) } else { 0.0 };
+                                o[t] = mflux[t] * (donor + lim);
+                            }
                         }
                     }
                 }
             }
-        }
+        });
     });
 }
 
@@ -301,6 +342,8 @@ pub fn update(
     cell_mass: &mut [f64],
 ) {
     let multi = mats.len() > 1;
+    // any material with extra quantities (the chunk records the masses they are updated with)
+    let extras = mats.iter().any(|m| !m.extra.is_empty());
     // particle-carried materials (their volume moves by `carried`)
     let mut fixed = [false; crate::materials::MAX_MATERIALS];
     for (f, m) in fixed.iter_mut().zip(mats.iter()) {
@@ -319,146 +362,170 @@ pub fn update(
     let is_void: Vec<bool> = outs.iter().map(|o| o[1].is_none()).collect();
     let void_idx = is_void.iter().position(|&v| v);
     const N: usize = crate::materials::MAX_MATERIALS;
-    // Volumes, masses, energies and fractions of cell (i, j, k); its materials' masses before
-    // and after the sweep go to entry t of the chunk buffers (for the extra quantities)
-    let update_cell = |i: usize,
-                       j: usize,
-                       k: usize,
-                       t: usize,
-                       chunk_mass0: &mut [[f64; CHUNK]; N],
-                       chunk_mass: &mut [[f64; CHUNK]; N]| {
-        let c = grid.c(i, j, k);
-        let lo = grid.n(i, j, k);
-        let hi = lo + ns;
-        let (mut vol, mut mass, mut energy, mut mass0) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
-        for (m, o) in outs.iter().enumerate() {
-            let fl = &mat_flux[m];
-            let f_old = if multi { o[0].as_ref().unwrap().get(c) } else { 1.0 };
-            let pre_m = f_old * pre[c];
-            vol[m] = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
-            if fixed[m] && !carried.is_empty() {
-                vol[m] = (vol[m] + carried[lo] - carried[hi]).max(0.0);
-            }
-            if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
-                mass0[m] = rho_o.get(c) * pre_m;
-                mass[m] = mass0[m] + fl.mass[lo] - fl.mass[hi];
-                energy[m] = e_o.get(c) * mass0[m] + fl.energy[lo] - fl.energy[hi];
-            }
-        }
-        if multi {
-            // Flush material left in a cell at a fraction below VF_FLUSH (zero included:
-            // a material whose volume left exactly can keep a round-off mass of 1e-37 kg,
-            // and mass / 0 is not a density): such residues sink into subnormal numbers
-            // where 0/0 appears; the mass dropped is below 1e-20 of a cell's (far under the
-            // 1e-12 conservation tolerance).
-            for m in 0..nmat {
-                let residue = vol[m] != 0.0 || mass[m] != 0.0;
-                // a dust-sized volume whose mass is gone (or below zero by round-off) is
-                // flushed as well: a massive material with volume but no mass has no density.
-                // So is a mass below MASS_ROUNDOFF of the mass that took part in the sweep
-                // (held plus moved): it is the cancellation error of that sum, and the
-                // density, energy and history computed from it are noise (measured: a
-                // residue at vf 4e-20 with density 8e-14 kg/m^3, energy 9e18 J/kg and
-                // damage -9e15, whose HJC pressure of 4e51 Pa broke the 250 m/s
-                // Forrestal run)
-                if is_void[m] || fixed[m] {
-                    continue;
-                }
-                let fl = &mat_flux[m];
-                let moved = mass0[m].abs() + fl.mass[lo].abs() + fl.mass[hi].abs();
-                let massless = (mass[m] <= 0.0 && vol[m] < crate::materials::VF_DUST * post[c])
-                    || (mass[m] > 0.0 && mass[m] < MASS_ROUNDOFF * moved);
-                if vol[m] >= 0.0 && (vol[m] < VF_FLUSH * post[c] || massless) && residue {
-                    let to = void_idx.unwrap_or_else(|| (0..nmat).max_by(|&x, &y| vol[x].total_cmp(&vol[y])).unwrap());
-                    if to != m {
-                        vol[to] += vol[m];
-                        vol[m] = 0.0;
-                        mass[m] = 0.0;
-                        energy[m] = 0.0;
-                    }
-                }
-            }
-        }
-        if let Some(v) = void_idx {
-            // the void is what the materials leave free: fractions then sum to 1 without
-            // drift (the void has no mass, so nothing conserved is touched)
-            let matter: f64 = (0..nmat).filter(|&m| m != v).map(|m| vol[m]).sum();
-            if vol[v] >= 0.0 && matter >= 0.0 {
-                if matter <= post[c] {
-                    vol[v] = post[c] - matter;
-                } else {
-                    // overfull by round-off or by the void running out: squeeze the
-                    // materials into the cell (their densities rise, masses stay)
-                    let s = post[c] / matter;
-                    for m in (0..nmat).filter(|&m| m != v) {
-                        vol[m] *= s;
-                    }
-                    vol[v] = 0.0;
-                }
-            }
-        }
-        let mut total = 0.0;
-        for (m, o) in outs.iter().enumerate() {
-            if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
-                // An emptied material keeps zero state; anything else (including NaN or a
-                // negative mass) is passed on unchanged for the health check to report.
-                if mass[m] == 0.0 {
-                    rho_o.set(c, 0.0);
-                    e_o.set(c, 0.0);
-                } else if vol[m] == 0.0 && fixed[m] {
-                    // a bar's volume carried out ahead of its mass (redeposited next)
-                } else {
-                    rho_o.set(c, mass[m] / vol[m]);
-                    e_o.set(c, energy[m] / mass[m]);
-                }
-                total += mass[m];
-            }
-            if multi {
-                // ratios of volumes: clamp the round-off above 1 (NaN and negative values
-                // pass through to the health check)
-                let r = vol[m] / post[c];
-                o[0].as_ref().unwrap().set(c, if r > 1.0 { 1.0 } else { r });
-            }
-        }
-        mass_o.set(c, total);
-        for m in 0..nmat {
-            chunk_mass0[m][t] = mass0[m];
-            chunk_mass[m][t] = mass[m];
-        }
-    };
+    // Row by row in chunks of CHUNK cells: first each cell's volumes, masses, energies and
+    // fractions (its materials' masses before and after the sweep recorded at the cell's entry
+    // t of the chunk), then the extra quantities, one at a time over the chunk
     let cells = grid.irange(0);
     for_planes(grid.irange(2), |k| {
-        let (mut chunk_mass0, mut chunk_mass) = ([[0.0; CHUNK]; N], [[0.0; CHUNK]; N]);
-        for j in grid.irange(1) {
-            for i0 in cells.clone().step_by(CHUNK) {
-                let len = CHUNK.min(cells.end - i0);
-                for t in 0..len {
-                    update_cell(i0 + t, j, k, t, &mut chunk_mass0, &mut chunk_mass);
-                }
-                // the extra quantities ride with the mass, as the energy does: q_new =
-                // (q m0 + flux in - flux out) / m, a loop over the chunk's contiguous cells
-                let (c0, lo0) = (grid.c(i0, j, k), grid.n(i0, j, k));
-                for (m, xs) in extra_outs.iter().enumerate() {
-                    let (m0, m1) = (&chunk_mass0[m][..len], &chunk_mass[m][..len]);
-                    for (x, xf) in xs.iter().zip(&mat_flux[m].extra) {
-                        // SAFETY: the cells of row (j, k) belong to this plane's task alone.
-                        let x = unsafe { x.slice(c0, len) };
-                        let (f_lo, f_hi) = (&xf[lo0..lo0 + len], &xf[lo0 + ns..lo0 + ns + len]);
-                        for t in 0..len {
-                            // computed before the test, so the loop is a select the compiler
-                            // vectorises (the quotient of an emptied material is discarded)
-                            let q = (x[t] * m0[t] + f_lo[t] - f_hi[t]) / m1[t];
-                            x[t] = if m1[t] == 0.0 { 0.0 } else { q };
+        MASS_CHUNK.with_borrow_mut(|chunk| {
+            for j in grid.irange(1) {
+                for i0 in cells.clone().step_by(CHUNK) {
+                    let len = CHUNK.min(cells.end - i0);
+                    for t in 0..len {
+                        let i = i0 + t;
+                        let c = grid.c(i, j, k);
+                        let lo = grid.n(i, j, k);
+                        let hi = lo + ns;
+                        let (mut vol, mut mass, mut energy, mut mass0) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+                        for (m, o) in outs.iter().enumerate() {
+                            let fl = &mat_flux[m];
+                            let f_old = if multi { o[0].as_ref().unwrap().get(c) } else { 1.0 };
+                            let pre_m = f_old * pre[c];
+                            vol[m] = if multi { pre_m + fl.volume[lo] - fl.volume[hi] } else { post[c] };
+                            if fixed[m] && !carried.is_empty() {
+                                vol[m] = (vol[m] + carried[lo] - carried[hi]).max(0.0);
+                            }
+                            if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
+                                mass0[m] = rho_o.get(c) * pre_m;
+                                mass[m] = mass0[m] + fl.mass[lo] - fl.mass[hi];
+                                energy[m] = e_o.get(c) * mass0[m] + fl.energy[lo] - fl.energy[hi];
+                            }
+                        }
+                        if multi {
+                            // Flush material left in a cell at a fraction below VF_FLUSH (zero included:
+                            // a material whose volume left exactly can keep a round-off mass of 1e-37 kg,
+                            // and mass / 0 is not a density): such residues sink into subnormal numbers
+                            // where 0/0 appears; the mass dropped is below 1e-20 of a cell's (far under the
+                            // 1e-12 conservation tolerance).
+                            for m in 0..nmat {
+                                let residue = vol[m] != 0.0 || mass[m] != 0.0;
+                                // a dust-sized volume whose mass is gone (or below zero by round-off) is
+                                // flushed as well: a massive material with volume but no mass has no density.
+                                // So is a mass below MASS_ROUNDOFF of the mass that took part in the sweep
+                                // (held plus moved): it is the cancellation error of that sum, and the
+                                // density, energy and history computed from it are noise (measured: a
+                                // residue at vf 4e-20 with density 8e-14 kg/m^3, energy 9e18 J/kg and
+                                // damage -9e15, whose HJC pressure of 4e51 Pa broke the 250 m/s
+                                // Forrestal run)
+                                if is_void[m] || fixed[m] {
+                                    continue;
+                                }
+                                let fl = &mat_flux[m];
+                                let moved = mass0[m].abs() + fl.mass[lo].abs() + fl.mass[hi].abs();
+                                let massless = (mass[m] <= 0.0 && vol[m] < crate::materials::VF_DUST * post[c])
+                                    || (mass[m] > 0.0 && mass[m] < MASS_ROUNDOFF * moved);
+                                if vol[m] >= 0.0 && (vol[m] < VF_FLUSH * post[c] || massless) && residue {
+                                    let to = void_idx.unwrap_or_else(|| {
+                                        (0..nmat).max_by(|&x, &y| vol[x].total_cmp(&vol[y])).unwrap()
+                                    });
+                                    if to != m {
+                                        vol[to] += vol[m];
+                                        vol[m] = 0.0;
+                                        mass[m] = 0.0;
+                                        energy[m] = 0.0;
+                                    }
+                                }
+                            }
+                        }
+                        if let Some(v) = void_idx {
+                            // the void is what the materials leave free: fractions then sum to 1 without
+                            // drift (the void has no mass, so nothing conserved is touched)
+                            let matter: f64 = (0..nmat).filter(|&m| m != v).map(|m| vol[m]).sum();
+                            if vol[v] >= 0.0 && matter >= 0.0 {
+                                if matter <= post[c] {
+                                    vol[v] = post[c] - matter;
+                                } else {
+                                    // overfull by round-off or by the void running out: squeeze the
+                                    // materials into the cell (their densities rise, masses stay)
+                                    let s = post[c] / matter;
+                                    for m in (0..nmat).filter(|&m| m != v) {
+                                        vol[m] *= s;
+                                    }
+                                    vol[v] = 0.0;
+                                }
+                            }
+                        }
+                        let mut total = 0.0;
+                        for (m, o) in outs.iter().enumerate() {
+                            if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
+                                // An emptied material keeps zero state; anything else (including NaN or a
+                                // negative mass) is passed on unchanged for the health check to report.
+                                if mass[m] == 0.0 {
+                                    rho_o.set(c, 0.0);
+                                    e_o.set(c, 0.0);
+                                } else if vol[m] == 0.0 && fixed[m] {
+                                    // a bar's volume carried out ahead of its mass (redeposited next)
+                                } else {
+                                    rho_o.set(c, mass[m] / vol[m]);
+                                    e_o.set(c, energy[m] / mass[m]);
+                                }
+                                total += mass[m];
+                            }
+                            if multi {
+                                // ratios of volumes: clamp the round-off above 1 (NaN and negative values
+                                // pass through to the health check)
+                                let r = vol[m] / post[c];
+                                o[0].as_ref().unwrap().set(c, if r > 1.0 { 1.0 } else { r });
+                            }
+                        }
+                        mass_o.set(c, total);
+                        if extras {
+                            for m in 0..nmat {
+                                chunk.mass0[m][t] = mass0[m];
+                                chunk.mass[m][t] = mass[m];
+                            }
+                        }
+                    }
+                    // the extra quantities ride with the mass, as the energy does: q_new =
+                    // (q m0 + flux in - flux out) / m, a loop over the chunk's contiguous cells
+                    let (c0, lo0) = (grid.c(i0, j, k), grid.n(i0, j, k));
+                    for (m, xs) in extra_outs.iter().enumerate() {
+                        let (m0, m1) = (&chunk.mass0[m][..len], &chunk.mass[m][..len]);
+                        for (x, xf) in xs.iter().zip(&mat_flux[m].extra) {
+                            // SAFETY: the cells of row (j, k) belong to this plane's task alone.
+                            let x = unsafe { x.slice(c0, len) };
+                            let (f_lo, f_hi) = (&xf[lo0..lo0 + len], &xf[lo0 + ns..lo0 + ns + len]);
+                            for t in 0..len {
+                                // computed before the test, so the loop is a select the compiler
+                                // vectorises (the quotient of an emptied material is discarded)
+                                let q = (x[t] * m0[t] + f_lo[t] - f_hi[t]) / m1[t];
+                                x[t] = if m1[t] == 0.0 { 0.0 } else { q };
+                            }
                         }
                     }
                 }
             }
-        }
+        });
     });
 }
 
-/// Cells per chunk of a row in [`update`]: the chunk's cells are settled one by one, then its
-/// extra quantities are updated in loops over contiguous slices.
+/// Per material, the masses (kg) of a chunk's cells before and after the sweep ([`update`]).
+struct MassChunk {
+    mass0: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
+    mass: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
+}
+
+thread_local! {
+    /// Each worker's chunk records, kept from sweep to sweep (neither allocated nor cleared
+    /// in a step: every entry is written before it is read).
+    static FLUX_CHUNK: std::cell::RefCell<FluxChunk> = const {
+        std::cell::RefCell::new(FluxChunk {
+            inflow: [false; CHUNK],
+            mass: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
+            sigma: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
+            limited: [[false; CHUNK]; crate::materials::MAX_MATERIALS],
+        })
+    };
+    static MASS_CHUNK: std::cell::RefCell<MassChunk> = const {
+        std::cell::RefCell::new(MassChunk {
+            mass0: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
+            mass: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
+        })
+    };
+}
+
+/// Faces (in [`fluxes`]) or cells (in [`update`]) per chunk of a row: the chunk's faces or
+/// cells are settled one by one, then its extra quantities go in loops over contiguous slices.
 const CHUNK: usize = 64;
 
 #[cfg(test)]
