@@ -562,6 +562,57 @@ mod tests {
         }
     }
 
+    /// A face whose donor holds the solid alone takes the shortcut (`alone`); with the upwind
+    /// cell half void it goes through the fuzzy sharing instead. The donor and its faces are
+    /// the same in both, so the two must give the same face volumes bit for bit: the whole
+    /// face volume to the solid (capped at the donor's volume when the face asks for more),
+    /// none to the void, whichever priority order drains first.
+    #[test]
+    fn lone_material_shortcut_equals_the_sharing() {
+        let x = Axis::uniform(0.0, 4.0, 4).unwrap();
+        let yz = Axis::uniform(0.0, 1.0, 1).unwrap();
+        let g = Grid::new([&x, &yz, &yz]);
+        let (nc, nn) = (g.cell_len(), g.node_len());
+        let v = g.volume(GHOST, GHOST, GHOST);
+        // the face between interior cells 1 and 2 (the donor is cell 1 for a positive flux)
+        let face = g.n(GHOST + 2, GHOST, GHOST);
+        let upwind = g.c(GHOST, GHOST, GHOST);
+        for groups in [vec![vec![1], vec![0]], vec![vec![0], vec![1]], vec![vec![0, 1]]] {
+            for courant in [0.3, 1.5] {
+                let run = |upwind_solid: f64| {
+                    let mut solid = MaterialFields {
+                        vf: vec![1.0; nc],
+                        density: vec![2400.0; nc],
+                        sie: vec![10.0; nc],
+                        ..Default::default()
+                    };
+                    let mut void = MaterialFields { vf: vec![0.0; nc], ..Default::default() };
+                    solid.vf[upwind] = upwind_solid;
+                    void.vf[upwind] = 1.0 - upwind_solid;
+                    let mats = [solid, void];
+                    let mut vol_flux = vec![0.0; nn];
+                    vol_flux[face] = courant * v;
+                    let mut fl = vec![
+                        MaterialFlux {
+                            volume: vec![0.0; nn],
+                            mass: vec![0.0; nn],
+                            energy: vec![0.0; nn],
+                            extra: vec![],
+                        },
+                        MaterialFlux { volume: vec![0.0; nn], ..Default::default() },
+                    ];
+                    let mut mass_flux = vec![0.0; nn];
+                    fluxes(&g, 0, &groups, &mats, &vol_flux, &[], &vec![v; nc], true, &mut fl, &mut mass_flux);
+                    (fl[0].volume[face], fl[1].volume[face], mass_flux[face])
+                };
+                let (alone, shared) = (run(1.0), run(0.5));
+                assert_eq!(alone, shared, "groups {groups:?}, Courant number {courant}");
+                assert_eq!(alone.0, (courant * v).min(v));
+                assert_eq!(alone.1, 0.0);
+            }
+        }
+    }
+
     /// A material that leaves a cell through one face except for a mass at the round-off of
     /// that balance is flushed to the void (no density, energy or history made of noise), and
     /// one that keeps a real share stays.
