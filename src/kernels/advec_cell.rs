@@ -67,6 +67,49 @@ fn distribute(take: f64, grp: &[usize], weight: &[f64], cap: &[f64], share: &mut
     }
 }
 
+/// The fuzzy share of a face volume `volume` (m^3) among the materials of the donor (cells
+/// `[upwind, donor, downwind]` along the sweep): weights are the donor's volume fractions
+/// reconstructed to the face (compressive or van Leer, with Courant number `sigma`, bounded to
+/// [0, 1]), priority groups drain in order, and no material gives more than its fraction of
+/// the donor's volume `pre_donor` times the face's `part` of the donor's outflow.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn fuzzy_share(
+    mats: &[MaterialFields],
+    groups: &[Vec<usize>],
+    [upwind, donor, downwind]: [usize; 3],
+    volume: f64,
+    sigma: f64,
+    pre_donor: f64,
+    part: f64,
+    compress: bool,
+    share: &mut [f64],
+) {
+    let mut weight = [0.0; crate::materials::MAX_MATERIALS];
+    let mut cap = [0.0; crate::materials::MAX_MATERIALS];
+    for (m, mf) in mats.iter().enumerate() {
+        // particle-carried materials move with their particles (`carried`)
+        if mf.carried {
+            continue;
+        }
+        let f = &mf.vf;
+        let face = if compress {
+            hyper_c(f[upwind], f[donor], f[downwind], sigma)
+        } else {
+            f[donor] + van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma)
+        };
+        weight[m] = face.clamp(0.0, 1.0).min(f[donor] * 1e6);
+        cap[m] = f[donor] * pre_donor * part;
+    }
+    let mut left = volume;
+    for grp in groups {
+        let gcap: f64 = grp.iter().map(|&m| cap[m]).sum();
+        let take = left.min(gcap);
+        distribute(take, grp, &weight, &cap, share);
+        left -= take;
+    }
+}
+
 /// The material that fills the `donor` cell alone (fraction exactly 1, every other remapped
 /// material exactly 0) and the cells on both sides of it along the sweep, if there is one:
 /// its face takes the whole volume the donor may give. Particle-carried materials do not
@@ -210,29 +253,18 @@ pub fn fluxes(
                                 share[m] = flux.abs().min(pre[donor] * part);
                             } else {
                                 let sigma = (flux.abs() / pre[donor]).min(1.0);
-                                let mut weight = [0.0; crate::materials::MAX_MATERIALS];
-                                let mut cap = [0.0; crate::materials::MAX_MATERIALS];
-                                for m in 0..nmat {
-                                    // particle-carried materials move with their particles (`carried`)
-                                    if mats[m].carried {
-                                        continue;
-                                    }
-                                    let f = &mats[m].vf;
-                                    let face = if compress {
-                                        hyper_c(f[upwind], f[donor], f[downwind], sigma)
-                                    } else {
-                                        f[donor] + van_leer(f[donor] - f[upwind], f[downwind] - f[donor], sigma)
-                                    };
-                                    weight[m] = face.clamp(0.0, 1.0).min(f[donor] * 1e6);
-                                    cap[m] = f[donor] * pre[donor] * part;
-                                }
-                                let mut left = flux.abs();
-                                for grp in groups {
-                                    let gcap: f64 = grp.iter().map(|&m| cap[m]).sum();
-                                    let take = left.min(gcap);
-                                    distribute(take, grp, &weight, &cap, &mut share);
-                                    left -= take;
-                                }
+                                let cells = [upwind, donor, downwind];
+                                fuzzy_share(
+                                    mats,
+                                    groups,
+                                    cells,
+                                    flux.abs(),
+                                    sigma,
+                                    pre[donor],
+                                    part,
+                                    compress,
+                                    &mut share,
+                                );
                             }
                         } else {
                             share[0] = flux.abs();
