@@ -694,7 +694,7 @@ fn describe(
     threads: usize,
     memory_limit: usize,
     comm: std::sync::Arc<crate::comm::Comm>,
-) -> Result<(Simulation, Option<(Vec<bool>, usize)>)> {
+) -> Result<(Simulation, Option<crate::sim::CarriedMaterials>)> {
     let mut sim = Simulation::new();
     sim.threads = threads;
     sim.memory_limit = memory_limit;
@@ -732,7 +732,7 @@ fn load_clock(solver: &mut crate::driver::Solver, s: &Snapshot) {
     solver.cycle = s.cycle;
     solver.dt_last = s.dt_last;
     solver.dt_first = s.dt_first;
-    solver.initial = s.initial.clone();
+    solver.initial = s.initial;
     solver.timers = s.timers;
     solver.sie_floor = s.sie_floor.clone();
 }
@@ -816,10 +816,10 @@ pub fn decode(
         if projectile.is_some() != solver.projectile.is_some() {
             return Err(corrupt("projectile state does not match the declaration".into()));
         }
-        if let Some(pc) = &projectile {
-            if pc.fraction.len() != solver.grid.cell_len() {
-                return Err(corrupt("projectile occupancy has the wrong length".into()));
-            }
+        if let Some(pc) = &projectile
+            && pc.fraction.len() != solver.grid.cell_len()
+        {
+            return Err(corrupt("projectile occupancy has the wrong length".into()));
         }
         solver.projectile = projectile;
         match (rebar, carried) {

@@ -59,8 +59,8 @@ impl Decomposition {
             return Ok(Decomposition { dims: p, global });
         }
         let mut best: Option<([usize; 3], u128)> = None;
-        for pz in (1..=ranks).rev().filter(|p| ranks % p == 0) {
-            for py in (1..=ranks / pz).rev().filter(|p| (ranks / pz) % p == 0) {
+        for pz in (1..=ranks).rev().filter(|p| ranks.is_multiple_of(*p)) {
+            for py in (1..=ranks / pz).rev().filter(|p| (ranks / pz).is_multiple_of(*p)) {
                 let p = [ranks / pz / py, py, pz];
                 if !fits(p) {
                     continue;
@@ -153,10 +153,10 @@ impl std::fmt::Debug for Comm {
 impl Drop for Comm {
     fn drop(&mut self) {
         #[cfg(feature = "mpi")]
-        if let Some(c) = self.mpi.take() {
-            if !mpi::environment::is_finalized() {
-                drop(std::mem::ManuallyDrop::into_inner(c));
-            }
+        if let Some(c) = self.mpi.take()
+            && !mpi::environment::is_finalized()
+        {
+            drop(std::mem::ManuallyDrop::into_inner(c));
         }
     }
 }

@@ -97,6 +97,13 @@ impl Default for Controls {
     }
 }
 
+/// The cell that limits the time step: the limit, the cell's global (i, j, k) index and its
+/// material of largest volume fraction (void excluded).
+pub type DtLimitCell = (calc_dt::Limit, [usize; 3], Option<usize>);
+
+/// Particle quantities by name (`crate::rebar::QUANTITIES`), one value per particle in id order.
+pub type ParticleColumns = Vec<(&'static str, Vec<f64>)>;
+
 /// Solver state of an initialised simulation.
 pub struct Solver {
     /// The padded local box.
@@ -332,7 +339,7 @@ impl Solver {
 
     /// The limiting cell of this rank's box (see [`Solver::dt_limit_report`]), its global index
     /// and its material of largest volume fraction (void excluded).
-    pub fn dt_limit_cell(&self) -> Option<(calc_dt::Limit, [usize; 3], Option<usize>)> {
+    pub fn dt_limit_cell(&self) -> Option<DtLimitCell> {
         let f = &self.fields;
         let l = calc_dt::limiting(&self.grid, &f.density, &f.sound_speed, &f.viscosity, &f.velocity0)?;
         let main = (0..f.mats.len())
@@ -572,7 +579,7 @@ impl Solver {
     }
 
     fn remap(&mut self) {
-        let order: [usize; 3] = if self.cycle % 2 == 0 { [0, 1, 2] } else { [2, 1, 0] };
+        let order: [usize; 3] = if self.cycle.is_multiple_of(2) { [0, 1, 2] } else { [2, 1, 0] };
         let mut remaining = [true; 3];
         // the cell work arrays live in the mixture stress, dead until `update_eos`, and the
         // other work arrays in the arrays the remap does not read
@@ -835,7 +842,7 @@ impl Solver {
 
     /// The particle quantities of `crate::rebar::QUANTITIES` over every box, in id order, on
     /// rank 0 (None on the others; collective). Each box sends the particles it updates.
-    pub fn gather_particles(&self) -> Result<Option<Vec<(&'static str, Vec<f64>)>>> {
+    pub fn gather_particles(&self) -> Result<Option<ParticleColumns>> {
         let Some(rebar) = &self.rebar else { return Ok(Some(Vec::new())) };
         let names = crate::rebar::QUANTITIES;
         let local: Vec<Vec<f64>> =
@@ -1072,7 +1079,7 @@ impl Solver {
                 for (m, mf) in self.fields.mats.iter().enumerate() {
                     let f = mf.vf_at(c);
                     sum += f;
-                    let bad_vf = !(f >= -1e-12 && f <= 1.0 + 1e-12);
+                    let bad_vf = !(-1e-12..=1.0 + 1e-12).contains(&f);
                     let bad_state = !mf.is_void()
                         && f > 0.0
                         && (!(mf.density[c] >= 0.0 && mf.density[c].is_finite())
@@ -1095,7 +1102,7 @@ impl Solver {
                 let name = &self.materials[m].name;
                 let f = mf.vf_at(c);
                 sum += f;
-                if !(f >= -1e-12 && f <= 1.0 + 1e-12) {
+                if !(-1e-12..=1.0 + 1e-12).contains(&f) {
                     return Err(fail(c, name, "volume_fraction", f));
                 }
                 if !mf.is_void() && f > 0.0 {

@@ -188,7 +188,7 @@ pub fn bytes_per_cell(materials: &[Material]) -> usize {
 fn alloc(n: usize, what: &str) -> Result<Vec<f64>> {
     let mut v: Vec<f64> = Vec::new();
     v.try_reserve_exact(n).map_err(|_| {
-        CelError::new(Status::ErrMemory, format!("cannot allocate {what}: {n} doubles ({} MiB)", n * 8 >> 20))
+        CelError::new(Status::ErrMemory, format!("cannot allocate {what}: {n} doubles ({} MiB)", (n * 8) >> 20))
     })?;
     v.resize(n, 0.0);
     Ok(v)
@@ -246,7 +246,7 @@ impl Fields {
             h.try_reserve_exact(nn - h.len()).map_err(|_| {
                 CelError::new(
                     Status::ErrMemory,
-                    format!("cannot allocate remap work: {nn} doubles ({} MiB)", nn * 8 >> 20),
+                    format!("cannot allocate remap work: {nn} doubles ({} MiB)", (nn * 8) >> 20),
                 )
             })?;
         }

@@ -2,6 +2,16 @@
 //! 2020) with a stable C ABI. The solver core (`mesh`, `fields`, `kernels`, `driver`, `sim`) is
 //! independent of the C layer in `ffi`; the runner and the C API share `sim` and `scene`.
 #![warn(missing_docs)]
+// Conventions of this numerical code that clippy's defaults flag: `!(x > 0.0)` and `!(a && b)`
+// are how the checks reject NaN together with out-of-range values (the "simpler" forms let NaN
+// through or read worse); index loops over the three axes or over parallel arrays read as the
+// formulas they implement; kernels take their fields as separate slices (structure of arrays).
+#![allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::nonminimal_bool,
+    clippy::needless_range_loop,
+    clippy::too_many_arguments
+)]
 
 pub mod bench;
 pub mod cavity;

@@ -343,12 +343,12 @@ pub fn eos(model: &Model, rho: f64, sie: f64, hist: History) -> (f64, f64) {
 
 /// Pressure and squared sound speed of a material in a cell, the pressure limited to >= `floor`
 /// (Pa). A cell with void has a free surface in it and transmits no tension, so there the
-/// pressure of a material without a tensile failure model (gas, Mie-Grueneisen) is limited to
-/// >= 0 (`floor` 0; without that, solid remnants next to void can be stretched into arbitrarily
-/// large tension); elsewhere `floor` is -inf, and for rebar carried by particles it is their
-/// tension limit (`kernels::particles::TENSION_LIMIT`). HJC concrete has its own tension
-/// limit -T(1 - D), so it keeps its pressure: a dusting of void in a concrete cell must not
-/// take away the tensile strength that decides spall and scabbing.
+/// pressure of a material without a tensile failure model (gas, Mie-Grueneisen) is kept
+/// non-negative (`floor` 0; without that, solid remnants next to void can be stretched into
+/// arbitrarily large tension); elsewhere `floor` is -inf, and for rebar carried by particles it
+/// is their tension limit (`kernels::particles::TENSION_LIMIT`). HJC concrete has its own
+/// tension limit -T(1 - D), so it keeps its pressure: a dusting of void in a concrete cell must
+/// not take away the tensile strength that decides spall and scabbing.
 #[inline]
 pub fn eos_in_cell(model: &Model, rho: f64, sie: f64, hist: History, floor: f64) -> (f64, f64) {
     let (p, c2) = eos(model, rho, sie, hist);

@@ -27,7 +27,7 @@ impl<'a> Out<'a> {
         Out { ptr: s.as_mut_ptr(), len: s.len(), _life: PhantomData }
     }
     /// Wraps a slice unless it is empty (an array the scene did not allocate).
-    pub fn opt(s: &'a mut Vec<f64>) -> Option<Out<'a>> {
+    pub fn opt(s: &'a mut [f64]) -> Option<Out<'a>> {
         if s.is_empty() { None } else { Some(Out::new(s)) }
     }
     /// Writes element `i`. Callers guarantee no other task writes `i` during the loop.

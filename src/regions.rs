@@ -90,13 +90,13 @@ impl Shape {
                 Ok(())
             }
             Shape::Fractions(f) => {
-                if let Some(n) = interior_cells {
-                    if f.len() != n {
-                        return Err(CelError::new(
-                            crate::error::Status::ErrSize,
-                            format!("argument 'fractions': length {} but the grid has {n} cells", f.len()),
-                        ));
-                    }
+                if let Some(n) = interior_cells
+                    && f.len() != n
+                {
+                    return Err(CelError::new(
+                        crate::error::Status::ErrSize,
+                        format!("argument 'fractions': length {} but the grid has {n} cells", f.len()),
+                    ));
                 }
                 if let Some((i, v)) = f.iter().enumerate().find(|(_, v)| !(v.is_finite() && (0.0..=1.0).contains(*v))) {
                     return Err(CelError::arg("fractions", format!("entry {i} = {v} is not in [0, 1]")));

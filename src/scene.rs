@@ -398,7 +398,7 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
             ),
             (Some("hjc"), None) => {
                 let t =
-                    m.hjc.as_ref().ok_or_else(|| at(&what, format!("model 'hjc' needs a [materials.hjc] table")))?;
+                    m.hjc.as_ref().ok_or_else(|| at(&what, "model 'hjc' needs a [materials.hjc] table".to_string()))?;
                 Material::hjc(&m.name, hjc_params(t).map_err(|e| at(&what, format!("hjc: {e}")))?)
             }
             (None, Some(p)) => crate::presets::material(p, &m.name),
@@ -408,11 +408,11 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
                     format!("{what}: unknown model '{other}' (ideal_gas, mie_gruneisen, hjc, void)"),
                 ));
             }
-            _ => return Err(at(&what, format!("give exactly one of model and preset"))),
+            _ => return Err(at(&what, "give exactly one of model and preset".to_string())),
         }
         .map_err(ctx(what.clone()))?;
         if m.hjc.is_some() && m.model.as_deref() != Some("hjc") {
-            return Err(at(&what, format!("an hjc table needs model = \"hjc\"")));
+            return Err(at(&what, "an hjc table needs model = \"hjc\"".to_string()));
         }
         if let Some(st) = &m.strength {
             let need = |v: Option<f64>, key: &str| v.ok_or_else(|| at(&what, format!("strength needs {key}")));
@@ -492,7 +492,7 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
             (Some(e), None) => Thermo::Sie(e),
             (None, Some(p)) => Thermo::Pressure(p),
             (None, None) => Thermo::Sie(0.0),
-            _ => return Err(at(&what, format!("give sie or pressure, not both"))),
+            _ => return Err(at(&what, "give sie or pressure, not both".to_string())),
         };
         let density = if sim.materials[material].is_void() { 0.0 } else { need(r.density, "density")? };
         let velocity = r.velocity.unwrap_or([0.0; 3]);
@@ -600,10 +600,10 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
     if !(f.run.end_time.is_finite() && f.run.end_time > 0.0) {
         return Err(at("run.end_time", format!("must be finite and > 0, got {}", f.run.end_time)));
     }
-    if let Some(t) = f.output.every_time {
-        if !(t.is_finite() && t > 0.0) {
-            return Err(at("output.every_time", format!("must be > 0, got {t}")));
-        }
+    if let Some(t) = f.output.every_time
+        && !(t.is_finite() && t > 0.0)
+    {
+        return Err(at("output.every_time", format!("must be > 0, got {t}")));
     }
     if f.output.every_cycles == Some(0) {
         return Err(scene_err(path, "output.every_cycles must be >= 1"));

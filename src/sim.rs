@@ -71,6 +71,9 @@ pub struct Deposit {
     pub energy: f64,
 }
 
+/// The materials the bars carry (true per material index) and the void material's index.
+pub(crate) type CarriedMaterials = (Vec<bool>, usize);
+
 /// A simulation handle's contents.
 pub struct Simulation {
     /// Lifecycle phase.
@@ -690,7 +693,7 @@ impl Simulation {
 
     /// The materials the bars carry (per material) and the void material (which fills the room
     /// a moving bar leaves).
-    pub(crate) fn rebar_materials(&self, spec: &RebarSpec) -> Result<(Vec<bool>, usize)> {
+    pub(crate) fn rebar_materials(&self, spec: &RebarSpec) -> Result<CarriedMaterials> {
         let void = self.materials.iter().position(|m| m.is_void()).ok_or_else(|| {
             CelError::state("cel_sim_initialize: rebar needs a void material (it fills the room a moving bar leaves)")
         })?;
@@ -1131,7 +1134,7 @@ impl Simulation {
 
     /// The cell of this rank's box that limits the next step (see `Solver::dt_limit_report`),
     /// after preparing the step as [`Simulation::stable_dt`] does (collective under MPI).
-    pub fn dt_limit(&mut self) -> Result<Option<(crate::kernels::calc_dt::Limit, [usize; 3], Option<usize>)>> {
+    pub fn dt_limit(&mut self) -> Result<Option<crate::driver::DtLimitCell>> {
         self.stable_dt()?;
         Ok(self.solver.as_ref().unwrap().dt_limit_cell())
     }
@@ -1186,7 +1189,7 @@ impl Simulation {
         let r = pool.install(|| {
             let dt = solver.prepare().min(dt_cap);
             solver.advance(dt)?;
-            let row = if solver.cycle % every == 0 {
+            let row = if solver.cycle.is_multiple_of(every) {
                 let t = solver.totals();
                 Some(HistoryRow {
                     time: solver.time,
@@ -1495,10 +1498,10 @@ impl Simulation {
             }
             // collective: every rank gathers every field, whatever it or rank 0 found
             let whole = comm.gather_cells(&solver.decomposition, v);
-            if let (Some(Ok(f)), Some(values)) = (out.as_mut(), whole) {
-                if let Err(e) = f.add_cells(&crate::io::hdf5_fields::NamedField { name, values: &values }) {
-                    out = Some(Err(e));
-                }
+            if let (Some(Ok(f)), Some(values)) = (out.as_mut(), whole)
+                && let Err(e) = f.add_cells(&crate::io::hdf5_fields::NamedField { name, values: &values })
+            {
+                out = Some(Err(e));
             }
         }
         comm.agree(bad)?;

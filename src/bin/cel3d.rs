@@ -499,11 +499,11 @@ fn run(args: RunArgs) -> Result<(), CelError> {
             break;
         }
         let s = sim.running("run")?;
-        if let Some(pc) = &s.projectile {
-            if pc.flight.status != cel3d::projectile::Status::Flying {
-                eprintln!("projectile {:?} at t = {:.6e} s: run complete", pc.flight.status, t);
-                break;
-            }
+        if let Some(pc) = &s.projectile
+            && pc.flight.status != cel3d::projectile::Status::Flying
+        {
+            eprintln!("projectile {:?} at t = {:.6e} s: run complete", pc.flight.status, t);
+            break;
         }
         let target = spec.end_time.min(next_out);
         sim.step(target - t)?;

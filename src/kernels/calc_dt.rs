@@ -99,10 +99,10 @@ pub fn limiting(
     let mut best: Option<Limit> = None;
     for k in grid.irange(2) {
         interior_plane(grid, k, |i, j, k| {
-            if let Some(l) = cell_limit(grid, density, sound_speed, q, vel, (i, j, k)) {
-                if best.is_none_or(|b| l.time < b.time) {
-                    best = Some(l);
-                }
+            if let Some(l) = cell_limit(grid, density, sound_speed, q, vel, (i, j, k))
+                && best.is_none_or(|b| l.time < b.time)
+            {
+                best = Some(l);
             }
         });
     }

@@ -133,7 +133,7 @@ fn inside_samples(p: &Projectile, lo: [f64; 3], w: [f64; 3], n: usize) -> usize 
         }
         inside
     };
-    if n % 2 != 0 || n < 4 {
+    if !n.is_multiple_of(2) || n < 4 {
         return count([0..n, 0..n, 0..n]);
     }
     let h = n / 2;
@@ -456,10 +456,11 @@ pub fn exclude(
                 // there (reported as embedded) rather than squeezed to unbounded pressure
                 let mut scale = (want / target).max(0.5);
                 for (m, d) in dens.iter().enumerate() {
-                    if let (Some(d), Some(r0)) = (d, models[m].reference_density()) {
-                        if vfs[m].get(c) > 0.0 && !carried[m] {
-                            scale = scale.max((d.get(c) / (1.2 * r0)).min(1.0));
-                        }
+                    if let (Some(d), Some(r0)) = (d, models[m].reference_density())
+                        && vfs[m].get(c) > 0.0
+                        && !carried[m]
+                    {
+                        scale = scale.max((d.get(c) / (1.2 * r0)).min(1.0));
                     }
                 }
                 if scale >= 1.0 {

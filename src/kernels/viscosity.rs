@@ -38,8 +38,11 @@ fn jump(grid: &Grid, vel: &[f64], d: usize, i: usize, j: usize, k: usize) -> f64
     face_velocity(grid, vel, d, ip, jp, kp) - face_velocity(grid, vel, d, i, j, k)
 }
 
-/// Christensen (1990) monotonic limiter on the ratios of neighbouring jumps.
+/// Christensen (1990) monotonic limiter on the ratios of neighbouring jumps. (`min`/`max`, not
+/// `clamp`: they drop a NaN operand, so the result stays in [0, 1], where `clamp` would pass a
+/// NaN on.)
 #[inline(always)]
+#[allow(clippy::manual_clamp)]
 fn limiter(du: f64, du_minus: f64, du_plus: f64) -> f64 {
     let rl = du_minus / du;
     let rr = du_plus / du;
