@@ -7,9 +7,9 @@
 #                                                     bash tools/rc_slab.sh 0.02, ~40 min)
 #   rc_slab_residual_10mm.png                        (tools/plot_rc_slab.py --table, from the
 #                                                     measured rows in docs/data/rc_slab_residual.csv)
-#   rc_slab_fc.png, rc_slab_thickness.png            (tools/plot_rc_slab_series.py, from the
-#                                                     half-cell-contact fc and thickness runs,
-#                                                     ~50 + ~70 min)
+#   rc_slab_fc.png, rc_slab_thickness.png            (tools/plot_rc_slab_series.py --table, from
+#                                                     the measured rows in docs/data/rc_slab_series.csv:
+#                                                     the 14 mm series and the 20 mm half-cell ones)
 #
 #   bash tools/figures.sh [RUN_ROOT]     (default output/forrestal2003/h0.016)
 #
@@ -35,16 +35,6 @@ if [ ! -f output/rc-slab/h0.02/v1500/summary.json ]; then
 fi
 python3 tools/plot_rc_slab.py output/rc-slab/h0.02 --out docs/img/rc_slab_residual.png
 python3 tools/plot_rc_slab.py --table docs/data/rc_slab_residual.csv --out docs/img/rc_slab_residual_10mm.png
-half=output/rc-slab-half
-if [ ! -f $half/h0.02/v1500-fc20/summary.json ]; then
-  CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" bash tools/rc_slab.sh 0.02 $half \
-    scenes/rc-slab/v1500.toml scenes/rc-slab/variants/v1500-fc20.toml scenes/rc-slab/variants/v1500-fc100.toml
-fi
-if [ ! -f $half/h0.02/v1500-t1.75/summary.json ]; then
-  CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" bash tools/rc_slab.sh 0.02 $half \
-    scenes/rc-slab/variants/v1500-t1.25.toml scenes/rc-slab/variants/v1500-t1.5.toml \
-    scenes/rc-slab/variants/v1500-t1.75.toml
-fi
-python3 tools/plot_rc_slab_series.py $half/h0.02 --out-fc docs/img/rc_slab_fc.png \
-  --out-thickness docs/img/rc_slab_thickness.png --label "cel3d, 20 mm, half-cell contact (paid)"
+python3 tools/plot_rc_slab_series.py --table docs/data/rc_slab_series.csv --out-fc docs/img/rc_slab_fc.png \
+  --out-thickness docs/img/rc_slab_thickness.png
 ls -l docs/img/*.png

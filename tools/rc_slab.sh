@@ -2,8 +2,8 @@
 # Seed section 5 / issue 6: the reinforced- and plain-slab perforation series at one resolution.
 # Usage: bash tools/rc_slab.sh [CELL_M] [OUT_DIR] [SCENE ...]
 #   default 0.02 m, output/rc-slab, every scene of scenes/rc-slab/ (v*.toml, plain-v*.toml).
-# Runs two scenes at a time on one thread each (this machine has 2 cores), then prints one line
-# per scene: striking and residual velocity, status, exit time, cells, cycles, wall time, energy
+# Runs two scenes at a time (CEL3D_JOBS, default 2) on one thread each (this machine has 2
+# cores), then prints one line per scene: striking and residual velocity, status, exit time, cells, cycles, wall time, energy
 # balance, largest bar displacement and plastic strain.
 # CEL3D_CONTROLS="contact_band = 0.5, exclusion_paid = 1" runs copies of the scenes with those
 # [controls] appended (docs/VALIDATION.md, "Contact band"; the scenes have no [controls] table).
@@ -32,8 +32,8 @@ if [ -n "${CEL3D_CONTROLS:-}" ]; then
   done
   scenes=("${copies[@]}")
 fi
-# two runs at a time, one thread each, in the order given
-printf '%s\n' "${scenes[@]}" | xargs -P 2 -I{} sh -c \
+# two runs at a time (CEL3D_JOBS), one thread each, in the order given
+printf '%s\n' "${scenes[@]}" | xargs -P "${CEL3D_JOBS:-2}" -I{} sh -c \
   'd="$1/$(basename "$2" .toml)"; "$3" run "$2" --cell "$4" --threads 1 --out "$d" --quiet 2> "$d.log" || true' \
   sh "$out/h$cell" {} "$bin" "$cell"
 python3 - "$out/h$cell" "${scenes[@]}" <<'PY'
