@@ -5,7 +5,7 @@ slab thickness (seed section 5.2.2-5.2.3, its Figs. 17 and 18).
 Usage: python3 tools/plot_rc_slab_series.py RUN_ROOT [--fc-root DIR] --out-fc docs/img/rc_slab_fc.png \
            --out-thickness docs/img/rc_slab_thickness.png [--label TEXT]
        python3 tools/plot_rc_slab_series.py --table docs/data/rc_slab_series.csv \
-           --out-fc docs/img/rc_slab_fc_14mm.png --out-thickness docs/img/rc_slab_thickness_14mm.png
+           --out-fc docs/img/rc_slab_fc.png --out-thickness docs/img/rc_slab_thickness.png
 
 RUN_ROOT is an output directory of tools/rc_slab.sh holding v1500/ (1.0 m, fc 48 MPa),
 v1500-fcF/ (F = 20, 40, 60, 80, 100 MPa; or under --fc-root) and v1500-tT/ (T = 1.25, 1.5,
@@ -17,8 +17,8 @@ the slab at the end time is drawn open at its velocity then; one at rest at zero
 these two series only as figures and in words (residual velocity falls slightly with fc and
 strongly with thickness); its one number for this shot is the 1.0 m, 48 MPa point, about
 580 m/s (section 5.2.1 text), drawn as a star. The dashed line is the Forrestal penetration
-equation's tunnel force (../shared/reference/penetration.md section 3: S = 82.6 fc^-0.544,
-N* = (8 psi - 1) / (24 psi^2)) integrated over the slab thickness from 1500 m/s, as for a
+equation's tunnel force (the equation of the Forrestal tables in docs/VALIDATION.md:
+S = 82.6 fc^-0.544, fc in MPa, N* = (8 psi - 1) / (24 psi^2)) integrated over the slab thickness from 1500 m/s, as for a
 semi-infinite target (no entrance crater, no rear-face scabbing): an independent trend, not
 the seed's curve.
 """
