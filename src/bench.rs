@@ -183,7 +183,6 @@ pub fn triad(n: usize, threads: usize, repeats: usize) -> f64 {
     })
 }
 
-#[allow(clippy::too_many_arguments)]
 fn time_case(
     name: &str,
     text: &str,

@@ -135,7 +135,6 @@ pub unsafe extern "C" fn cel_material_add_void(sim: *mut cel_sim, name: *const c
 /// `s1`, `s2`, `s3`. No strength until `cel_material_set_elastic_plastic` or
 /// `cel_material_set_johnson_cook`.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_material_add_mie_gruneisen(
     sim: *mut cel_sim,
     name: *const c_char,
@@ -249,7 +248,6 @@ pub unsafe extern "C" fn cel_material_set_elastic_plastic(
 /// shear modulus (Pa), A and B (Pa), n, C, m, reference rate (1/s), room and melt temperature
 /// (K), specific heat (J/(kg K)); temperature from adiabatic heating T = T_room + e / c_p.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_material_set_johnson_cook(
     sim: *mut cel_sim,
     material: i32,
@@ -370,7 +368,6 @@ pub unsafe extern "C" fn cel_region_fill_sphere(
 /// Fills a finite cylinder: disc centre `base` (3 doubles), `axis` vector (3 doubles; its
 /// length is the cylinder's length), `radius` (m).
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_region_fill_cylinder(
     sim: *mut cel_sim,
     material: i32,
@@ -391,7 +388,6 @@ pub unsafe extern "C" fn cel_region_fill_cylinder(
 /// C), each in [0, 1]; `len` must equal nx*ny*nz (set the grid first). The data is copied.
 /// Node velocities are set where the surrounding cells are at least half covered.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_region_fill_fractions(
     sim: *mut cel_sim,
     material: i32,
@@ -414,7 +410,6 @@ pub unsafe extern "C" fn cel_region_fill_fractions(
 /// zero-area triangles are dropped, and a surface far larger or smaller than the grid is
 /// warned about through the log callback. See `cel_region_fill_all` for the other arguments.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_region_fill_stl(
     sim: *mut cel_sim,
     material: i32,
@@ -444,7 +439,6 @@ pub type cel_inside_fn = Option<unsafe extern "C" fn(x: *const f64, user: *mut s
 /// `fill_samples` per axis; the function is called at every sample point of every cell, during
 /// this call only). Set the grid first. See `cel_region_fill_all` for the other arguments.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_region_fill_function(
     sim: *mut cel_sim,
     material: i32,

@@ -24,7 +24,6 @@ fn nose_arg(nose: &str, crh: f64) -> Result<Nose> {
 /// no spin (`cel_projectile_set_angular_velocity`). Replaces an earlier declaration. The scene
 /// needs a void material: the projectile's volume is void to the target.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_projectile_set(
     sim: *mut cel_sim,
     nose: *const c_char,

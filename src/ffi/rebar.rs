@@ -96,7 +96,6 @@ pub unsafe extern "C" fn cel_rebar_add_bars(
 /// `hi` across, and run from `lo` to `hi` along (`lo[3]`, `hi[3]`: the mat's extent, the normal
 /// component ignored). Ids from `first_id` on; `*count` (may be NULL) receives how many bars.
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_rebar_add_mat(
     sim: *mut cel_sim,
     material: i32,

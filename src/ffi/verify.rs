@@ -9,7 +9,6 @@ use crate::verify::{Primitive, cell_average_density};
 /// x < `x0`, right state `right` for x > `x0`, at time `t` (s). Writes into `density` the exact
 /// cell averages over the `n` uniform cells of [`lo`, `hi`] (m).
 #[unsafe(no_mangle)]
-#[allow(clippy::too_many_arguments)]
 pub unsafe extern "C" fn cel_verify_riemann_density(
     gamma: f64,
     left: *const f64,

@@ -81,7 +81,6 @@ struct ChunkForces {
 /// straddling the node along d of face area x ((p + q_d) below - (p + q_d) above), in a fixed
 /// order, so every node gets the same bits as a node-by-node loop.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn chunk_forces(
     grid: &Grid,
     density: &[f64],
@@ -170,7 +169,6 @@ fn cell_rows<'a>(grid: &Grid, a: &'a [f64], i0: usize, m: usize, j: usize, k: us
 /// the cell's high b-face. This is the adjoint of `strength`'s velocity-gradient stencil, so
 /// the s:D work is exactly balanced.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn chunk_stress(
     grid: &Grid,
     stress: &[Vec<f64>],
@@ -210,7 +208,6 @@ fn chunk_stress(
 /// Advances the interior node velocities (boundary nodes included) over `dt`. Rows of nodes
 /// go in chunks ([`chunk_forces`]); symmetry planes then zero the normal component, and nodes
 /// on a `non_reflecting` face are replaced by [`absorbing_node`] (which reads only `vel0`).
-#[allow(clippy::too_many_arguments)]
 pub fn update(grid: &Grid, dt: f64, forces: &NodeForces, vel1: &mut [Vec<f64>; 3], bc: &Boundaries) {
     let NodeForces { density, pressure, viscosity: q, stress, vel0, hourglass, .. } = *forces;
     let [a, b, c] = vel1;
@@ -299,7 +296,6 @@ thread_local! {
 /// time-centred velocity (u0 + u1) / 2, so its work -C |u_mid|^2 dt never adds energy; the
 /// interior cells' forces on the node are the ones their PdV and s:D work pays for, so nothing
 /// outside the domain does work on it.
-#[allow(clippy::too_many_arguments)]
 fn absorbing_node(
     grid: &Grid,
     dt: f64,
@@ -408,7 +404,6 @@ fn damping(
 /// over the nodes on such faces that this box owns (each once) of dt C_d ((u0 + u1) / 2)^2, C
 /// over the cells inside the domain (a node on a symmetry plane counts its inner half, as the
 /// totals do), with `vel1` the velocities `update` just wrote. Added to `acc` in a fixed order.
-#[allow(clippy::too_many_arguments)]
 pub fn absorbed_work(
     grid: &Grid,
     dt: f64,
@@ -465,7 +460,6 @@ fn dropped(keep: &[[bool; 2]; 3]) -> [[bool; 2]; 3] {
 /// face it also lies on included), the ghosts' impulse is m (u1 - u_in) and their work
 /// m (u1 - u_in) . (u0 + u1) / 2, m the node's mass inside the domain as the totals count it
 /// (half a node per symmetry plane). Call it before the contact changes `vel1`.
-#[allow(clippy::too_many_arguments)]
 pub fn ghost_exchange(
     grid: &Grid,
     dt: f64,

@@ -73,7 +73,6 @@ fn distribute(take: f64, grp: &[usize], weight: &[f64], cap: &[f64], share: &mut
 /// [0, 1]), priority groups drain in order, and no material gives more than its fraction of
 /// the donor's volume `pre_donor` times the face's `part` of the donor's outflow.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn fuzzy_share(
     mats: &[MaterialFields],
     groups: &[Vec<usize>],
@@ -181,7 +180,6 @@ pub fn volumes(
 /// rebar) is the particle-carried volume that crosses each face this sweep (m^3, positive
 /// towards higher index; `particles::face_flux`): the other materials share the rest of the
 /// face's volume, so the volume a bar takes into a cell is the volume they leave it.
-#[allow(clippy::too_many_arguments)]
 pub fn fluxes(
     grid: &Grid,
     dir: usize,
@@ -253,11 +251,10 @@ pub fn fluxes(
                                 share[m] = flux.abs().min(pre[donor] * part);
                             } else {
                                 let sigma = (flux.abs() / pre[donor]).min(1.0);
-                                let cells = [upwind, donor, downwind];
                                 fuzzy_share(
                                     mats,
                                     groups,
-                                    cells,
+                                    [upwind, donor, downwind],
                                     flux.abs(),
                                     sigma,
                                     pre[donor],
@@ -362,7 +359,6 @@ struct FluxChunk {
 /// particle-carried materials' volume moves by `carried` (see `fluxes`; their mass, energy
 /// and stress stay put: the particles' deposit after the remap replaces them), so the void is
 /// what all the materials, the bar at its new place included, leave free.
-#[allow(clippy::too_many_arguments)]
 pub fn update(
     grid: &Grid,
     dir: usize,

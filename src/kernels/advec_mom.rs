@@ -106,7 +106,6 @@ pub fn node_mass(
 
 /// Momentum and kinetic-energy fluxes between nodes, then the velocity update of the interior
 /// nodes; writes each node's kinetic energy defect.
-#[allow(clippy::too_many_arguments)]
 pub fn update(
     grid: &Grid,
     dir: usize,

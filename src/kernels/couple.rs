@@ -217,7 +217,6 @@ pub fn mirrors(grid: &Grid, bc: &Boundaries, p: &Projectile) -> [bool; 3] {
 /// already summed over the mirror images of the symmetry planes in `mirror`; nodes on a face
 /// shared with a neighbouring box are constrained by both, counted by the owner) and the
 /// number of constrained nodes it owns.
-#[allow(clippy::too_many_arguments)]
 pub fn constrain(
     grid: &Grid,
     p: &Projectile,
@@ -335,7 +334,6 @@ pub fn constrain(
 /// Adds the impulse `mass du` given to a node at `x` (and its mirror images) to the body's
 /// exchange with the opposite sign; returns the node's share of its physical node (1/2 per
 /// mirror plane it lies on, `on_plane`), for the energy bookkeeping.
-#[allow(clippy::too_many_arguments)]
 fn exchange(
     ex: &mut ExchangeSums,
     p: &Projectile,
@@ -627,7 +625,6 @@ pub fn ask_again(grid: &Grid, blk: &[std::ops::Range<usize>; 3], share: f64, sol
 /// loops. The ghost nodes are read (reach > 0), so their velocities must be current. Returns the body's exchange sums (own cells), the
 /// target's exact kinetic energy gain (own nodes, J) and the sum of the work the impulses were
 /// solved to pay (own cells, J).
-#[allow(clippy::too_many_arguments)]
 pub fn pay_exclusion(
     grid: &Grid,
     p: &Projectile,

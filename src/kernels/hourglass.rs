@@ -256,7 +256,6 @@ impl RowCache {
     /// [`node_force`] (every cell counted) of the nodes i0 .. i0 + out.len() of row (j, k)
     /// whose `mass` is positive, added as 4x the force to `out` (the chunk forces of
     /// `accelerate`); the others are left alone.
-    #[allow(clippy::too_many_arguments)]
     pub fn add_row(
         &mut self,
         grid: &Grid,

@@ -297,7 +297,6 @@ fn node_ranges(cells: &[std::ops::Range<usize>; 3]) -> [std::ops::Range<usize>; 
 /// the cells' artificial viscosity per face direction. Particles whose centre is outside
 /// `owned` (this box's interior faces, m) are left to their owner. Fails on a state that is not
 /// finite or a volume that inverts, naming the particle, its bar and the field.
-#[allow(clippy::too_many_arguments)]
 pub fn update(
     grid: &Grid,
     dt: f64,

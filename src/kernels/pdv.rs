@@ -40,7 +40,6 @@ fn work(p_m: f64, dvm: f64, mm: f64, mass: f64, wq: f64) -> f64 {
 }
 
 /// Half-step pressure of one material, limited to `floor` (`materials::Floors`).
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn half_pressure(
     model: &Model,
