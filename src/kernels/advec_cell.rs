@@ -132,6 +132,26 @@ fn alone(mats: &[MaterialFields], donor: usize, upwind: usize, downwind: usize) 
     found
 }
 
+/// Off only in the test that checks the void and still-row shortcuts against the general
+/// update (`shortcuts_equal_the_general_remap`); tests elsewhere may run meanwhile and then
+/// take the general path, which gives the same results.
+#[cfg(test)]
+static SHORTCUTS: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
+/// Whether the still-row and lone-void shortcuts of [`fluxes`] and [`update`] are taken
+/// (always, outside that test).
+#[inline(always)]
+fn shortcuts() -> bool {
+    #[cfg(test)]
+    {
+        SHORTCUTS.load(std::sync::atomic::Ordering::Relaxed)
+    }
+    #[cfg(not(test))]
+    {
+        true
+    }
+}
+
 /// Volume fraction below which a material's residue in a cell is flushed (see `update`).
 pub const VF_FLUSH: f64 = 1e-20;
 
@@ -219,8 +239,17 @@ pub fn fluxes(
         let mut share = [0.0; crate::materials::MAX_MATERIALS];
         FLUX_CHUNK.with_borrow_mut(|chunk| {
             for j in GHOST..hi(1) {
+                let (row, nf) = (grid.n(faces.start, j, k), faces.len());
+                let still = |v: &[f64]| v.is_empty() || v[row..row + nf].iter().all(|&x| x == 0.0);
+                if shortcuts() && still(vol_flux) && still(carried) {
+                    // nothing crosses the row's faces (the material around them at rest, or void):
+                    // what the loop below writes there, without its sharing (see `quiet_row`)
+                    quiet_row(&outs, &extra_outs, &mass_o, row, nf);
+                    continue;
+                }
                 for i0 in faces.clone().step_by(CHUNK) {
                     let len = CHUNK.min(faces.end - i0);
+                    chunk.moving = [false; crate::materials::MAX_MATERIALS];
                     for t in 0..len {
                         let i = i0 + t;
                         let f = grid.n(i, j, k);
@@ -307,6 +336,7 @@ pub fn fluxes(
                                 chunk.mass[m][t] = mflux;
                                 chunk.sigma[m][t] = sigma_m;
                                 chunk.limited[m][t] = present && mflux != 0.0;
+                                chunk.moving[m] |= mflux != 0.0;
                             }
                             total_mass += mflux;
                         }
@@ -327,6 +357,14 @@ pub fn fluxes(
                         for (x, o) in mf.extra.iter().zip(&extra_outs[m]) {
                             // SAFETY: the faces of row (j, k) belong to this plane's task alone.
                             let o = unsafe { o.slice(f0, len) };
+                            if shortcuts() && !chunk.moving[m] {
+                                // no mass of this material crosses the chunk's faces (absent from
+                                // every donor, or at rest): each flux below is +0 times the donor's
+                                // value, a zero, and `update` adds it to the cell's own amount (a
+                                // zero's sign can differ only where that amount is an exact -0)
+                                o.fill(0.0);
+                                continue;
+                            }
                             let at = |offset: usize| &x[c0 + offset - 2 * cs..c0 + offset - 2 * cs + len];
                             let (x_m2, x_m1, x_0, x_p1) = (at(0), at(cs), at(2 * cs), at(3 * cs));
                             for t in 0..len {
@@ -344,12 +382,36 @@ pub fn fluxes(
     });
 }
 
+/// The fluxes of a row of `nf` faces from face `row` on through which no volume moves: for each
+/// material the face volume is the sign times a zero share, -0 (a zero whose sign no update can
+/// see: it is added to the cell's own volume, a fraction >= +0 times a volume), the mass, energy
+/// and total mass fluxes are the +0 the loop starts from, and each extra quantity's flux is +0
+/// (the loop's +0 times the donor's value; `update` adds it to the cell's own amount, so a
+/// zero's sign can differ only where that amount is an exact -0).
+fn quiet_row(outs: &[[Option<Out>; 3]], extra_outs: &[Vec<Out>], mass_o: &Out, row: usize, nf: usize) {
+    for (o, xo) in outs.iter().zip(extra_outs) {
+        for (q, value) in o.iter().zip([-0.0, 0.0, 0.0]) {
+            if let Some(q) = q {
+                // SAFETY: the faces of row (j, k) belong to this plane's task alone.
+                unsafe { q.slice(row, nf) }.fill(value);
+            }
+        }
+        for q in xo {
+            // SAFETY: as above.
+            unsafe { q.slice(row, nf) }.fill(0.0);
+        }
+    }
+    // SAFETY: as above.
+    unsafe { mass_o.slice(row, nf) }.fill(0.0);
+}
+
 /// The inputs of a chunk of a face row's extra-quantity fluxes ([`fluxes`]): per face whether
 /// the flux goes towards higher index (the donor is the cell below), and per material and
 /// face the mass flux (kg), the mass Courant number and whether the van Leer correction
 /// applies.
 struct FluxChunk {
     inflow: [bool; CHUNK],
+    moving: [bool; crate::materials::MAX_MATERIALS],
     mass: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
     sigma: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
     limited: [[bool; CHUNK]; crate::materials::MAX_MATERIALS],
@@ -404,6 +466,33 @@ pub fn update(
                         let c = grid.c(i, j, k);
                         let lo = grid.n(i, j, k);
                         let hi = lo + ns;
+                        if multi
+                            && shortcuts()
+                            && let Some(v) = void_idx
+                            && carried.is_empty()
+                            && void_alone(&outs, mat_flux, v, c, lo, hi)
+                        {
+                            // void in the cell and through both its faces, nothing else: what the
+                            // general update below gives such a cell, without its material loops
+                            let fl = &mat_flux[v];
+                            let vol_v = outs[v][0].as_ref().unwrap().get(c) * pre[c] + fl.volume[lo] - fl.volume[hi];
+                            let vol_v = if vol_v >= 0.0 { post[c] - 0.0 } else { vol_v };
+                            for (m, o) in outs.iter().enumerate() {
+                                let vol_m = if m == v { vol_v } else { 0.0 };
+                                if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
+                                    rho_o.set(c, 0.0);
+                                    e_o.set(c, 0.0);
+                                }
+                                let r = vol_m / post[c];
+                                o[0].as_ref().unwrap().set(c, if r > 1.0 { 1.0 } else { r });
+                                if extras {
+                                    chunk.mass0[m][t] = 0.0;
+                                    chunk.mass[m][t] = 0.0;
+                                }
+                            }
+                            mass_o.set(c, 0.0);
+                            continue;
+                        }
                         let (mut vol, mut mass, mut energy, mut mass0) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
                         for (m, o) in outs.iter().enumerate() {
                             let fl = &mat_flux[m];
@@ -509,9 +598,16 @@ pub fn update(
                     let (c0, lo0) = (grid.c(i0, j, k), grid.n(i0, j, k));
                     for (m, xs) in extra_outs.iter().enumerate() {
                         let (m0, m1) = (&chunk.mass0[m][..len], &chunk.mass[m][..len]);
+                        // a material absent from every cell of the chunk after the sweep: each
+                        // quantity is 0 there, what the select below gives
+                        let present = m1.iter().any(|&v| v != 0.0);
                         for (x, xf) in xs.iter().zip(&mat_flux[m].extra) {
                             // SAFETY: the cells of row (j, k) belong to this plane's task alone.
                             let x = unsafe { x.slice(c0, len) };
+                            if shortcuts() && !present {
+                                x.fill(0.0);
+                                continue;
+                            }
                             let (f_lo, f_hi) = (&xf[lo0..lo0 + len], &xf[lo0 + ns..lo0 + ns + len]);
                             for t in 0..len {
                                 // computed before the test, so the loop is a select the compiler
@@ -527,6 +623,30 @@ pub fn update(
     });
 }
 
+/// Whether cell `c` (dir-faces `lo` and `hi`) holds only the void material `void` and only void
+/// crosses its faces this sweep: every other material has fraction, density and volume and mass
+/// fluxes exactly zero there (its energy flux is then zero too). [`update`] then gives each
+/// such material zero volume, mass and energy (the volume +0 whatever the zero fluxes' signs:
+/// +0 + (+-0) - (+-0) = +0), and nothing is flushed.
+#[inline(always)]
+fn void_alone(
+    outs: &[[Option<Out>; 3]],
+    mat_flux: &[MaterialFlux],
+    void: usize,
+    c: usize,
+    lo: usize,
+    hi: usize,
+) -> bool {
+    outs.iter().zip(mat_flux).enumerate().all(|(m, (o, fl))| {
+        m == void
+            || (o[0].as_ref().unwrap().get(c) == 0.0
+                && o[1].as_ref().is_none_or(|rho| rho.get(c) == 0.0)
+                && fl.volume[lo] == 0.0
+                && fl.volume[hi] == 0.0
+                && (fl.mass.is_empty() || (fl.mass[lo] == 0.0 && fl.mass[hi] == 0.0)))
+    })
+}
+
 /// Per material, the masses (kg) of a chunk's cells before and after the sweep ([`update`]).
 struct MassChunk {
     mass0: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
@@ -539,6 +659,7 @@ thread_local! {
     static FLUX_CHUNK: std::cell::RefCell<FluxChunk> = const {
         std::cell::RefCell::new(FluxChunk {
             inflow: [false; CHUNK],
+            moving: [false; crate::materials::MAX_MATERIALS],
             mass: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
             sigma: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
             limited: [[false; CHUNK]; crate::materials::MAX_MATERIALS],
@@ -637,6 +758,143 @@ mod tests {
                 assert_eq!(alone, shared, "groups {groups:?}, Courant number {courant}");
                 assert_eq!(alone.0, (courant * v).min(v));
                 assert_eq!(alone.1, 0.0);
+            }
+        }
+    }
+
+    /// The shortcuts for still face rows (no volume through any face of the row), for chunks
+    /// through which a material's mass does not move, and for cells holding and passing only
+    /// void give what the general remap gives: every cell's fractions, densities, energies,
+    /// extra quantities (stress of both signs included) and mass bit for bit, and every face
+    /// flux equal (a zero flux's sign may differ, which the cells do not see). The grid has a
+    /// solid block with a mixed column, void beside it, rows with and without flux, and
+    /// outflow and inflow faces next to the void, swept along each axis.
+    #[test]
+    fn shortcuts_equal_the_general_remap() {
+        use std::sync::atomic::Ordering;
+        let (x, y, z) = (
+            Axis::uniform(0.0, 6.0, 6).unwrap(),
+            Axis::uniform(0.0, 3.0, 3).unwrap(),
+            Axis::uniform(0.0, 2.0, 2).unwrap(),
+        );
+        let g = Grid::new([&x, &y, &z]);
+        let (nc, nn) = (g.cell_len(), g.node_len());
+        let dims = g.cdim();
+        let mut solid = MaterialFields {
+            vf: vec![0.0; nc],
+            density: vec![0.0; nc],
+            sie: vec![0.0; nc],
+            extra: vec![vec![0.0; nc], vec![0.0; nc]],
+            ..Default::default()
+        };
+        let mut void = MaterialFields { vf: vec![1.0; nc], ..Default::default() };
+        for k in 0..dims[2] {
+            for j in 0..dims[1] {
+                for i in 0..dims[0] {
+                    let c = g.c(i, j, k);
+                    let f = if i < GHOST + 3 {
+                        1.0
+                    } else if i == GHOST + 3 {
+                        0.4
+                    } else {
+                        0.0
+                    };
+                    if f > 0.0 {
+                        let w = (i + 3 * j + 7 * k) as f64;
+                        solid.vf[c] = f;
+                        solid.density[c] = 2000.0 + 10.0 * w;
+                        solid.sie[c] = 50.0 + w;
+                        solid.extra[0][c] = -3.0e6 + 1.0e5 * w;
+                        solid.extra[1][c] = 1.0e-3 * w;
+                        void.vf[c] = 1.0 - f;
+                    }
+                }
+            }
+        }
+        let mats = vec![solid, void];
+        let groups = vec![vec![0], vec![1]];
+        let v = g.volume(GHOST, GHOST, GHOST);
+        for dir in 0..3 {
+            // volume through the faces of the first interior row (j, k) only, both signs, and
+            // through one face of the void
+            let mut vol_flux = vec![0.0; nn];
+            for i in GHOST..GHOST + 7 {
+                let f = g.n(i, GHOST, GHOST);
+                vol_flux[f] = if i % 2 == 0 { 0.05 * v } else { -0.03 * v };
+            }
+            vol_flux[g.n(GHOST + 5, GHOST + 2, GHOST + 1)] = 0.02 * v;
+            let ns = g.nstride()[dir];
+            let pre = vec![v; nc];
+            let mut post = vec![v; nc];
+            for k in g.irange(2) {
+                for j in g.irange(1) {
+                    for i in g.irange(0) {
+                        let (c, lo) = (g.c(i, j, k), g.n(i, j, k));
+                        post[c] = pre[c] - (vol_flux[lo + ns] - vol_flux[lo]);
+                    }
+                }
+            }
+            let run = |on: bool| {
+                SHORTCUTS.store(on, Ordering::Relaxed);
+                let mut mats = mats.clone();
+                let flux = |extra: usize| MaterialFlux {
+                    volume: vec![7.0; nn],
+                    mass: vec![7.0; nn],
+                    energy: vec![7.0; nn],
+                    extra: vec![vec![7.0; nn]; extra],
+                };
+                let mut fl = vec![flux(2), MaterialFlux { volume: vec![7.0; nn], ..Default::default() }];
+                let mut mass_flux = vec![7.0; nn];
+                fluxes(&g, dir, &groups, &mats, &vol_flux, &[], &pre, false, &mut fl, &mut mass_flux);
+                let mut cell_mass = vec![0.0; nc];
+                update(&g, dir, &[], &mut mats, &fl, &pre, &post, &mut cell_mass);
+                SHORTCUTS.store(true, Ordering::Relaxed);
+                (mats, fl, mass_flux, cell_mass)
+            };
+            let (general, quick) = (run(false), run(true));
+            let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            for (a, b) in general.0.iter().zip(&quick.0) {
+                for (p, q) in [&a.vf, &a.density, &a.sie]
+                    .into_iter()
+                    .chain(&a.extra)
+                    .zip([&b.vf, &b.density, &b.sie].into_iter().chain(&b.extra))
+                {
+                    let interior = |arr: &[f64]| {
+                        let mut out = Vec::new();
+                        for k in g.irange(2) {
+                            for j in g.irange(1) {
+                                for i in g.irange(0) {
+                                    out.push(arr[g.c(i, j, k)]);
+                                }
+                            }
+                        }
+                        out
+                    };
+                    if !p.is_empty() {
+                        assert_eq!(bits(&interior(p)), bits(&interior(q)), "sweep {dir}");
+                    }
+                }
+            }
+            assert_eq!(bits(&general.3), bits(&quick.3), "cell masses, sweep {dir}");
+            let hi = |ax: usize| g.irange(ax).end + usize::from(ax == dir);
+            for k in GHOST..hi(2) {
+                for j in GHOST..hi(1) {
+                    for i in GHOST..hi(0) {
+                        let f = g.n(i, j, k);
+                        assert_eq!(general.2[f], quick.2[f], "mass flux at {i} {j} {k}, sweep {dir}");
+                        for (a, b) in general.1.iter().zip(&quick.1) {
+                            for (p, q) in [&a.volume, &a.mass, &a.energy]
+                                .into_iter()
+                                .chain(&a.extra)
+                                .zip([&b.volume, &b.mass, &b.energy].into_iter().chain(&b.extra))
+                            {
+                                if !p.is_empty() {
+                                    assert_eq!(p[f], q[f], "face flux at {i} {j} {k}, sweep {dir}");
+                                }
+                            }
+                        }
+                    }
+                }
             }
         }
     }

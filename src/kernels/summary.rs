@@ -79,16 +79,20 @@ pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [Exact
             let mut buf = buf.borrow_mut();
             buf.resize(2 * dims[0] * dims[1] * nm, 0.0);
             for (slot, ck) in [k - 1, k].into_iter().enumerate() {
-                if !inside[2].contains(&ck) {
-                    continue;
-                }
-                for cj in inside[1].clone() {
-                    for ci in inside[0].clone() {
-                        let c = grid.c(ci, cj, ck);
-                        let v = grid.volume(ci, cj, ck);
+                for cj in 0..dims[1] {
+                    for ci in 0..dims[0] {
                         let base = at(slot, ci, cj);
-                        for (q, mf) in massive.iter().enumerate() {
-                            buf[base + q] = mf.vf_at(c) * mf.density[c] * v;
+                        let slots = &mut buf[base..base + nm];
+                        if inside[2].contains(&ck) && inside[1].contains(&cj) && inside[0].contains(&ci) {
+                            let c = grid.c(ci, cj, ck);
+                            let v = grid.volume(ci, cj, ck);
+                            for (x, mf) in slots.iter_mut().zip(&massive) {
+                                *x = mf.vf_at(c) * mf.density[c] * v;
+                            }
+                        } else {
+                            // a cell outside the domain adds +0: the node masses are the same
+                            // except where every term is zero, and a zero adds nothing below
+                            slots.fill(0.0);
                         }
                     }
                 }
@@ -96,15 +100,24 @@ pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [Exact
             for j in owned[1].clone() {
                 for i in owned[0].clone() {
                     let mut m = 0.0;
-                    super::cells_around(&inside, [i, j, k], |ci, cj, ck| {
-                        let base = at(ck + 1 - k, ci, cj);
-                        for x in &buf[base..base + nm] {
-                            m += x;
+                    // the 8 cells around the node in (dk, dj, di) order, as `cells_around`
+                    for slot in 0..2 {
+                        for cj in j - 1..=j {
+                            for ci in i - 1..=i {
+                                let base = at(slot, ci, cj);
+                                for x in &buf[base..base + nm] {
+                                    m += x;
+                                }
+                            }
                         }
-                    });
+                    }
                     m *= 0.125;
                     let n = grid.n(i, j, k);
                     let u = [vel[0][n], vel[1][n], vel[2][n]];
+                    if m == 0.0 && u.iter().all(|x| x.is_finite()) {
+                        // every term below is a zero, which an exact sum does not see
+                        continue;
+                    }
                     acc[0].add(m * u[0]);
                     acc[1].add(m * u[1]);
                     acc[2].add(m * u[2]);
