@@ -476,7 +476,8 @@ pub fn update(
                             // general update below gives such a cell, without its material loops
                             let fl = &mat_flux[v];
                             let vol_v = outs[v][0].as_ref().unwrap().get(c) * pre[c] + fl.volume[lo] - fl.volume[hi];
-                            let vol_v = if vol_v >= 0.0 { post[c] - 0.0 } else { vol_v };
+                            // the void takes what the others leave, post - (+0) = post
+                            let vol_v = if vol_v >= 0.0 { post[c] } else { vol_v };
                             for (m, o) in outs.iter().enumerate() {
                                 let vol_m = if m == v { vol_v } else { 0.0 };
                                 if let (Some(rho_o), Some(e_o)) = (&o[1], &o[2]) {
