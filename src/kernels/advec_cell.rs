@@ -854,23 +854,23 @@ mod tests {
             };
             let (general, quick) = (run(false), run(true));
             let bits = |a: &[f64]| a.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let interior = |arr: &[f64]| {
+                let mut out = Vec::new();
+                for k in g.irange(2) {
+                    for j in g.irange(1) {
+                        for i in g.irange(0) {
+                            out.push(arr[g.c(i, j, k)]);
+                        }
+                    }
+                }
+                out
+            };
             for (a, b) in general.0.iter().zip(&quick.0) {
                 for (p, q) in [&a.vf, &a.density, &a.sie]
                     .into_iter()
                     .chain(&a.extra)
                     .zip([&b.vf, &b.density, &b.sie].into_iter().chain(&b.extra))
                 {
-                    let interior = |arr: &[f64]| {
-                        let mut out = Vec::new();
-                        for k in g.irange(2) {
-                            for j in g.irange(1) {
-                                for i in g.irange(0) {
-                                    out.push(arr[g.c(i, j, k)]);
-                                }
-                            }
-                        }
-                        out
-                    };
                     if !p.is_empty() {
                         assert_eq!(bits(&interior(p)), bits(&interior(q)), "sweep {dir}");
                     }

@@ -79,11 +79,13 @@ pub fn sums(grid: &Grid, mats: &[MaterialFields], vel: &[Vec<f64>; 3]) -> [Exact
             let mut buf = buf.borrow_mut();
             buf.resize(2 * dims[0] * dims[1] * nm, 0.0);
             for (slot, ck) in [k - 1, k].into_iter().enumerate() {
+                let plane_inside = inside[2].contains(&ck);
                 for cj in 0..dims[1] {
+                    let row_inside = plane_inside && inside[1].contains(&cj);
                     for ci in 0..dims[0] {
                         let base = at(slot, ci, cj);
                         let slots = &mut buf[base..base + nm];
-                        if inside[2].contains(&ck) && inside[1].contains(&cj) && inside[0].contains(&ci) {
+                        if row_inside && inside[0].contains(&ci) {
                             let c = grid.c(ci, cj, ck);
                             let v = grid.volume(ci, cj, ck);
                             for (x, mf) in slots.iter_mut().zip(&massive) {
