@@ -36,6 +36,7 @@ pub mod rebar;
 pub mod regions;
 pub mod scene;
 pub mod sim;
+pub mod simd;
 pub mod stl;
 pub mod verify;
 

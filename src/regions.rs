@@ -212,6 +212,35 @@ impl Shape {
     }
 }
 
+/// Volume fraction of every interior cell (x fastest) where `inside` holds, `samples` points
+/// per axis at the sub-cell centres.
+pub fn sampled_fractions(grid: &Grid, samples: usize, inside: impl Fn([f64; 3]) -> bool) -> Vec<f64> {
+    use crate::mesh::GHOST;
+    let s = samples.max(1);
+    let [nx, ny, nz] = grid.cells;
+    let mut out = Vec::with_capacity(nx * ny * nz);
+    let at = |d: usize, c: usize, m: usize| {
+        let (a, b) = (grid.nodes[d][GHOST + c], grid.nodes[d][GHOST + c + 1]);
+        a + (m as f64 + 0.5) * (b - a) / s as f64
+    };
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let mut n = 0usize;
+                for mk in 0..s {
+                    for mj in 0..s {
+                        for mi in 0..s {
+                            n += usize::from(inside([at(0, i, mi), at(1, j, mj), at(2, k, mk)]));
+                        }
+                    }
+                }
+                out.push(n as f64 / (s * s * s) as f64);
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -245,33 +274,4 @@ mod tests {
         // sampling error of 8^3 points per cell on a 16^3 grid: well below 0.5 %
         assert!((vol / exact - 1.0).abs() < 5e-3, "vol {vol} exact {exact}");
     }
-}
-
-/// Volume fraction of every interior cell (x fastest) where `inside` holds, `samples` points
-/// per axis at the sub-cell centres.
-pub fn sampled_fractions(grid: &Grid, samples: usize, inside: impl Fn([f64; 3]) -> bool) -> Vec<f64> {
-    use crate::mesh::GHOST;
-    let s = samples.max(1);
-    let [nx, ny, nz] = grid.cells;
-    let mut out = Vec::with_capacity(nx * ny * nz);
-    let at = |d: usize, c: usize, m: usize| {
-        let (a, b) = (grid.nodes[d][GHOST + c], grid.nodes[d][GHOST + c + 1]);
-        a + (m as f64 + 0.5) * (b - a) / s as f64
-    };
-    for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                let mut n = 0usize;
-                for mk in 0..s {
-                    for mj in 0..s {
-                        for mi in 0..s {
-                            n += usize::from(inside([at(0, i, mi), at(1, j, mj), at(2, k, mk)]));
-                        }
-                    }
-                }
-                out.push(n as f64 / (s * s * s) as f64);
-            }
-        }
-    }
-    out
 }

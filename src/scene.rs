@@ -621,6 +621,37 @@ pub fn parse_scaled(text: &str, path: &Path, cell: Option<f64>) -> Result<(Simul
     Ok((sim, spec))
 }
 
+/// HJC parameters from a scene table: `base` preset (optional), then named overrides; every
+/// parameter must end up set.
+fn hjc_params(t: &toml::Table) -> std::result::Result<crate::hjc::HjcParams, String> {
+    use crate::hjc::PARAMETER_NAMES;
+    let mut v = [f64::NAN; 20];
+    if let Some(b) = t.get("base") {
+        let name = b.as_str().ok_or("base must be a preset name")?;
+        match crate::presets::material(name, "base").map_err(|e| e.message)?.model {
+            crate::materials::Model::Hjc(h) => v = h.p.as_array(),
+            _ => return Err(format!("base '{name}' is not an HJC preset (hjc-23mpa, hjc-48mpa)")),
+        }
+    }
+    for (k, val) in t {
+        if k == "base" {
+            continue;
+        }
+        let i = PARAMETER_NAMES
+            .iter()
+            .position(|n| n == k)
+            .ok_or_else(|| format!("unknown parameter '{k}' (known: base, {})", PARAMETER_NAMES.join(", ")))?;
+        v[i] = val
+            .as_float()
+            .or_else(|| val.as_integer().map(|x| x as f64))
+            .ok_or_else(|| format!("{k} must be a number"))?;
+    }
+    if let Some(i) = v.iter().position(|x| x.is_nan()) {
+        return Err(format!("parameter '{}' is not set (give it, or a base preset)", PARAMETER_NAMES[i]));
+    }
+    Ok(crate::hjc::HjcParams::from_array(v))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -668,35 +699,4 @@ end_time = 0.1
         let e = parse(&bad, Path::new("bad.toml")).err().unwrap();
         assert!(e.message.contains("materials[0]") && e.message.contains("gamma"), "{}", e.message);
     }
-}
-
-/// HJC parameters from a scene table: `base` preset (optional), then named overrides; every
-/// parameter must end up set.
-fn hjc_params(t: &toml::Table) -> std::result::Result<crate::hjc::HjcParams, String> {
-    use crate::hjc::PARAMETER_NAMES;
-    let mut v = [f64::NAN; 20];
-    if let Some(b) = t.get("base") {
-        let name = b.as_str().ok_or("base must be a preset name")?;
-        match crate::presets::material(name, "base").map_err(|e| e.message)?.model {
-            crate::materials::Model::Hjc(h) => v = h.p.as_array(),
-            _ => return Err(format!("base '{name}' is not an HJC preset (hjc-23mpa, hjc-48mpa)")),
-        }
-    }
-    for (k, val) in t {
-        if k == "base" {
-            continue;
-        }
-        let i = PARAMETER_NAMES
-            .iter()
-            .position(|n| n == k)
-            .ok_or_else(|| format!("unknown parameter '{k}' (known: base, {})", PARAMETER_NAMES.join(", ")))?;
-        v[i] = val
-            .as_float()
-            .or_else(|| val.as_integer().map(|x| x as f64))
-            .ok_or_else(|| format!("{k} must be a number"))?;
-    }
-    if let Some(i) = v.iter().position(|x| x.is_nan()) {
-        return Err(format!("parameter '{}' is not set (give it, or a base preset)", PARAMETER_NAMES[i]));
-    }
-    Ok(crate::hjc::HjcParams::from_array(v))
 }

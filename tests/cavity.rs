@@ -110,3 +110,38 @@ fn forrestal_equation_reproduces_the_reference_table() {
     let got = cavity::forrestal_depth(0.906, 0.01345, 2.0, 2370.0, 12.0 * 35.2e6, 277.0);
     assert!((got - 0.1672).abs() < 0.0005, "check case {got}");
 }
+
+/// `cel3d cavity-expansion --set NAME=VALUE` changes the named HJC parameters of the preset and
+/// nothing else: setting the preset's own fc gives its output byte for byte, a new fc gives
+/// the library's expansion of the preset with that fc (the figures of docs/VALIDATION.md,
+/// "The fc series"), and an unknown name or a bad value is an error naming the argument.
+#[test]
+fn cavity_command_sets_hjc_parameters_by_name() {
+    let run = |extra: &[&str]| {
+        let mut args = vec!["cavity-expansion", "--material", "hjc-48mpa", "--speeds", "100,200", "--zones", "10"];
+        args.extend_from_slice(extra);
+        std::process::Command::new(env!("CARGO_BIN_EXE_cel3d")).args(&args).output().unwrap()
+    };
+    let table = |o: &std::process::Output| {
+        let text = String::from_utf8_lossy(&o.stdout).to_string();
+        text.lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>().join("\n")
+    };
+    let plain = run(&[]);
+    let same = run(&["--set", "fc=48e6"]);
+    assert!(plain.status.success() && same.status.success());
+    assert_eq!(table(&plain), table(&same));
+    let changed = run(&["--set", "fc=20e6"]);
+    assert!(changed.status.success());
+    let mut h = preset("hjc-48mpa");
+    h = Hjc::new(HjcParams { fc: 20.0e6, ..h.p }).unwrap();
+    let opt = Options { zones_per_a0: 10, ..Options::default() };
+    let runs: Vec<_> = [100.0, 200.0].iter().map(|&v| cavity::expand(h, v, opt)).collect();
+    let (r, _) = cavity::fit(h.p.density, &runs);
+    let expected = format!("R = {r:.4e} Pa");
+    assert!(table(&changed).contains(&expected), "{} lacks {expected}", table(&changed));
+    for bad in ["bogus=1", "fc", "fc=-1", "fc=abc"] {
+        let o = run(&["--set", bad]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && (err.contains("'set'") || err.contains("'fc'")), "{bad}: {err}");
+    }
+}

@@ -74,7 +74,7 @@ fn spall_fails_the_concrete_at_one_flyer_thickness_from_the_rear_face() {
     let n = 240;
     let h = 0.06 / n as f64;
     let x: Vec<f64> = (0..n).map(|i| (i as f64 + 0.5) * h).collect();
-    let init = sim.running("t").unwrap().initial.clone();
+    let init = sim.running("t").unwrap().initial;
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
     assert_finite(&sim);
     let d = field(&sim, "damage");

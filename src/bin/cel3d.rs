@@ -111,6 +111,10 @@ enum Cmd {
         /// Damage of the medium before the expansion (0 virgin, 1 comminuted).
         #[arg(long, default_value_t = 0.0)]
         damage: f64,
+        /// HJC parameters to change, NAME=VALUE in SI units with the names of a scene's
+        /// `[materials.hjc]` table (e.g. `fc=20e6,smax=1000`); every other one keeps the preset's.
+        #[arg(long, value_delimiter = ',')]
+        set: Vec<String>,
         /// Rigid ogive for the implied depths: mass (kg), diameter (m), CRH.
         #[arg(long, value_delimiter = ',')]
         projectile: Option<Vec<f64>>,
@@ -171,8 +175,8 @@ fn main() -> ExitCode {
         }
         Cmd::Bench { quick, threads, out } => bench(quick, threads, &out),
         Cmd::CheckpointInfo { file } => checkpoint_info(&file),
-        Cmd::CavityExpansion { material, speeds, zones, damage, projectile, velocities } => {
-            cavity_expansion(&material, &speeds, zones, damage, projectile, &velocities)
+        Cmd::CavityExpansion { material, speeds, zones, damage, set, projectile, velocities } => {
+            cavity_expansion(&material, &speeds, zones, damage, &set, projectile, &velocities)
         }
         Cmd::MaterialPoint { material, path, confinement, to, steps, rate, out } => {
             material_point(&material, &path, confinement, to, steps, rate, &out)
@@ -260,14 +264,30 @@ fn cavity_expansion(
     speeds: &[f64],
     zones: usize,
     damage: f64,
+    set: &[String],
     projectile: Option<Vec<f64>>,
     velocities: &[f64],
 ) -> Result<(), CelError> {
     use cel3d::cavity::{Options, expand, fit, forrestal_depth, forrestal_s};
+    use cel3d::hjc::{Hjc, HjcParams, PARAMETER_NAMES};
     let m = cel3d::presets::material(material, "target")?;
-    let cel3d::materials::Model::Hjc(h) = m.model else {
+    let cel3d::materials::Model::Hjc(mut h) = m.model else {
         return Err(CelError::arg("material", format!("'{material}' is not an HJC material")));
     };
+    if !set.is_empty() {
+        // the preset with the named parameters changed, validated as a scene's would be
+        let mut values = h.p.as_array();
+        for pair in set {
+            let bad = || {
+                CelError::arg("set", format!("'{pair}': give NAME=VALUE, NAME one of {}", PARAMETER_NAMES.join(", ")))
+            };
+            let (name, value) = pair.split_once('=').ok_or_else(bad)?;
+            let i = PARAMETER_NAMES.iter().position(|n| *n == name.trim()).ok_or_else(bad)?;
+            values[i] = value.trim().parse::<f64>().map_err(|_| bad())?;
+        }
+        h = Hjc::new(HjcParams::from_array(values))?;
+        println!("# {material} with {}", set.join(", "));
+    }
     if speeds.len() < 2 || speeds.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
         return Err(CelError::arg("speeds", "give at least two positive speeds (m/s)"));
     }

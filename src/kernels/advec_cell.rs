@@ -366,20 +366,52 @@ pub fn fluxes(
                                 continue;
                             }
                             let at = |offset: usize| &x[c0 + offset - 2 * cs..c0 + offset - 2 * cs + len];
-                            let (x_m2, x_m1, x_0, x_p1) = (at(0), at(cs), at(2 * cs), at(3 * cs));
-                            for t in 0..len {
-                                let (donor, upwind, downwind) =
-                                    if inflow[t] { (x_m1[t], x_m2[t], x_0[t]) } else { (x_0[t], x_p1[t], x_m1[t]) };
-                                let lim =
-                                    if limited[t] { van_leer(donor - upwind, downwind - donor, sigma[t]) } else { 0.0 };
-                                o[t] = mflux[t] * (donor + lim);
-                            }
+                            let cells = [at(0), at(cs), at(2 * cs), at(3 * cs)];
+                            extra_flux_row(true, o, cells, inflow, limited, sigma, mflux);
                         }
                     }
                 }
             }
         });
     });
+}
+
+/// [`van_leer`] as selects, with no branch (the same bits): the form the loops compiled for
+/// wide vectors use (`simd`).
+#[inline(always)]
+fn van_leer_select(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
+    let (au, ad) = (diff_upwind.abs(), diff_downwind.abs());
+    let wind = if diff_downwind <= 0.0 { -1.0 } else { 1.0 };
+    let v = (1.0 - sigma) * wind * au.min(ad).min(((1.0 + sigma) * au + (2.0 - sigma) * ad) / 6.0);
+    if diff_upwind * diff_downwind > 0.0 { v } else { 0.0 }
+}
+
+crate::simd::wide_kernel! {
+    /// One extra quantity's fluxes through a chunk of faces (kg times the quantity): `cells` are
+    /// the quantity in the cells at offsets -2, -1, 0 and +1 along the sweep from each face's
+    /// upper cell; per face, whether the donor is the lower cell (`inflow`), whether the van Leer
+    /// correction applies, the mass Courant number and the material's mass flux. Every input is
+    /// read at every face and the choices are selects, so the loop vectorises.
+    fn extra_flux_row(
+        out: &mut [f64],
+        cells: [&[f64]; 4],
+        inflow: &[bool],
+        limited: &[bool],
+        sigma: &[f64],
+        mass_flux: &[f64],
+    ) {
+        let len = out.len();
+        let [x_m2, x_m1, x_0, x_p1] = cells.map(|c| &c[..len]);
+        let (inflow, limited, sigma, mass_flux) = (&inflow[..len], &limited[..len], &sigma[..len], &mass_flux[..len]);
+        for t in 0..len {
+            let inf = inflow[t];
+            let donor = if inf { x_m1[t] } else { x_0[t] };
+            let upwind = if inf { x_m2[t] } else { x_p1[t] };
+            let downwind = if inf { x_0[t] } else { x_m1[t] };
+            let lim = van_leer_select(donor - upwind, downwind - donor, sigma[t]);
+            out[t] = mass_flux[t] * (donor + if limited[t] { lim } else { 0.0 });
+        }
+    }
 }
 
 /// The fluxes of a row of `nf` faces from face `row` on through which no volume moves: for each
@@ -609,19 +641,29 @@ pub fn update(
                                 x.fill(0.0);
                                 continue;
                             }
-                            let (f_lo, f_hi) = (&xf[lo0..lo0 + len], &xf[lo0 + ns..lo0 + ns + len]);
-                            for t in 0..len {
-                                // computed before the test, so the loop is a select the compiler
-                                // vectorises (the quotient of an emptied material is discarded)
-                                let q = (x[t] * m0[t] + f_lo[t] - f_hi[t]) / m1[t];
-                                x[t] = if m1[t] == 0.0 { 0.0 } else { q };
-                            }
+                            extra_update_row(true, x, m0, m1, &xf[lo0..lo0 + len], &xf[lo0 + ns..lo0 + ns + len]);
                         }
                     }
                 }
             }
         });
     });
+}
+
+crate::simd::wide_kernel! {
+    /// One extra quantity of a chunk of cells after the sweep: q = (q m0 + flux in - flux out) /
+    /// m with the material's masses before (`m0`) and after (`m1`) and the fluxes through the
+    /// cells' lower and upper faces; 0 where the material is gone. The quotient is computed
+    /// before the test, so the loop is a select that vectorises (an emptied material's is
+    /// discarded).
+    fn extra_update_row(x: &mut [f64], m0: &[f64], m1: &[f64], flux_lo: &[f64], flux_hi: &[f64]) {
+        let len = x.len();
+        let (m0, m1, flux_lo, flux_hi) = (&m0[..len], &m1[..len], &flux_lo[..len], &flux_hi[..len]);
+        for t in 0..len {
+            let q = (x[t] * m0[t] + flux_lo[t] - flux_hi[t]) / m1[t];
+            x[t] = if m1[t] == 0.0 { 0.0 } else { q };
+        }
+    }
 }
 
 /// Whether cell `c` (dir-faces `lo` and `hi`) holds only the void material `void` and only void
@@ -682,6 +724,44 @@ const CHUNK: usize = 64;
 mod tests {
     use super::*;
     use crate::mesh::{Axis, GHOST};
+    use crate::simd::samples;
+
+    /// The extra quantities' flux and update loops, as selects and in their AVX2 copies (where
+    /// the CPU has it), give the bits of the branching form they replace, for inputs that
+    /// include signed zeros, infinities and NaN (compared as bits, NaN included).
+    #[test]
+    fn extra_quantity_loops_give_the_branching_forms_bits() {
+        let len = 61;
+        let col = |s: u64| samples(len, s);
+        let (x_m2, x_m1, x_0, x_p1) = (col(1), col(2), col(3), col(4));
+        let (sigma, mflux) = (col(5).iter().map(|v| v.abs().min(1.0)).collect::<Vec<_>>(), col(6));
+        let inflow: Vec<bool> = col(7).iter().map(|v| *v > 0.0).collect();
+        let limited: Vec<bool> = col(8).iter().map(|v| *v >= 0.0).collect();
+        let mut wide = vec![0.0; len];
+        extra_flux_row(true, &mut wide, [&x_m2, &x_m1, &x_0, &x_p1], &inflow, &limited, &sigma, &mflux);
+        let mut narrow = vec![0.0; len];
+        extra_flux_row(false, &mut narrow, [&x_m2, &x_m1, &x_0, &x_p1], &inflow, &limited, &sigma, &mflux);
+        for t in 0..len {
+            let (donor, upwind, downwind) =
+                if inflow[t] { (x_m1[t], x_m2[t], x_0[t]) } else { (x_0[t], x_p1[t], x_m1[t]) };
+            let lim = if limited[t] { van_leer(donor - upwind, downwind - donor, sigma[t]) } else { 0.0 };
+            let branching = mflux[t] * (donor + lim);
+            assert_eq!(wide[t].to_bits(), branching.to_bits(), "flux, face {t}");
+            assert_eq!(narrow[t].to_bits(), branching.to_bits(), "flux, face {t}");
+        }
+        let (m0, flux_lo, flux_hi) = (col(9), col(10), col(11));
+        let m1: Vec<f64> = col(12).iter().map(|v| if v.is_sign_negative() { 0.0 } else { *v }).collect();
+        let x = col(13);
+        let (mut wide, mut narrow) = (x.clone(), x.clone());
+        extra_update_row(true, &mut wide, &m0, &m1, &flux_lo, &flux_hi);
+        extra_update_row(false, &mut narrow, &m0, &m1, &flux_lo, &flux_hi);
+        for t in 0..len {
+            let q = (x[t] * m0[t] + flux_lo[t] - flux_hi[t]) / m1[t];
+            let select = if m1[t] == 0.0 { 0.0 } else { q };
+            assert_eq!(wide[t].to_bits(), select.to_bits(), "update, cell {t}");
+            assert_eq!(narrow[t].to_bits(), select.to_bits(), "update, cell {t}");
+        }
+    }
 
     /// The compressive face fraction: a sharp step sends the acceptor's value through the face
     /// (donor-acceptor), a smooth monotone profile gives min(phi / sigma, 1) of the way from the

@@ -423,7 +423,7 @@ mod tests {
     fn checkerboard_is_resisted_at_the_stated_rate() {
         let ax = Axis::uniform(0.0, 1.0, 6).unwrap();
         let g = Grid::new([&ax, &ax, &ax]);
-        let sign = |i: usize, j: usize, k: usize| if (i + j + k) % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = |i: usize, j: usize, k: usize| if (i + j + k).is_multiple_of(2) { 1.0 } else { -1.0 };
         let u = node_field(&g, |i, j, k, _| sign(i, j, k));
         let zero = vec![0.0; g.node_len()];
         let (rho, c) = (2000.0, 3000.0);
