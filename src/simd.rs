@@ -52,6 +52,8 @@ macro_rules! wide_kernel {
                     return unsafe { wide($($arg),*) };
                 }
             }
+            #[cfg(not(target_arch = "x86_64"))]
+            let _ = allow_wide;
             body($($arg),*)
         }
     };
