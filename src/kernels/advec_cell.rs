@@ -14,13 +14,15 @@ use crate::par::{Out, for_planes};
 /// van Leer's monotone limited correction (CloverLeaf form), for Courant number `sigma`.
 #[inline(always)]
 pub fn van_leer(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
-    if diff_upwind * diff_downwind > 0.0 {
-        let (au, ad) = (diff_upwind.abs(), diff_downwind.abs());
-        let wind = if diff_downwind <= 0.0 { -1.0 } else { 1.0 };
-        (1.0 - sigma) * wind * au.min(ad).min(((1.0 + sigma) * au + (2.0 - sigma) * ad) / 6.0)
-    } else {
-        0.0
-    }
+    if diff_upwind * diff_downwind > 0.0 { van_leer_monotone(diff_upwind, diff_downwind, sigma) } else { 0.0 }
+}
+
+/// The correction where the profile is monotone (`diff_upwind * diff_downwind > 0`).
+#[inline(always)]
+fn van_leer_monotone(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
+    let (au, ad) = (diff_upwind.abs(), diff_downwind.abs());
+    let wind = if diff_downwind <= 0.0 { -1.0 } else { 1.0 };
+    (1.0 - sigma) * wind * au.min(ad).min(((1.0 + sigma) * au + (2.0 - sigma) * ad) / 6.0)
 }
 
 /// Compressive (downwind-biased, bounded) face value of a volume fraction: Leonard's
@@ -380,9 +382,7 @@ pub fn fluxes(
 /// wide vectors use (`simd`).
 #[inline(always)]
 fn van_leer_select(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
-    let (au, ad) = (diff_upwind.abs(), diff_downwind.abs());
-    let wind = if diff_downwind <= 0.0 { -1.0 } else { 1.0 };
-    let v = (1.0 - sigma) * wind * au.min(ad).min(((1.0 + sigma) * au + (2.0 - sigma) * ad) / 6.0);
+    let v = van_leer_monotone(diff_upwind, diff_downwind, sigma);
     if diff_upwind * diff_downwind > 0.0 { v } else { 0.0 }
 }
 
