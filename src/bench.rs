@@ -13,6 +13,8 @@
 //! given as effective bandwidth against it. Bytes counted per cell-update: every field array
 //! the case allocates read once and written once per cycle, 2 x `fields::bytes_per_cell` - the
 //! least traffic a cycle can make, so the effective bandwidth is a lower bound on the real one.
+//! The repeats run in rounds (every case once per round), and the `concrete` / `gas` ratio is
+//! given per round and as their median.
 
 use std::path::Path;
 use std::time::Instant;
@@ -87,6 +89,11 @@ pub struct Report {
     pub triad_elements: usize,
     /// The timed cases.
     pub cases: Vec<CaseResult>,
+    /// The `concrete` case's cell-updates per second over the `gas` case's, per round of the
+    /// repeats (each round runs every case once, the two about a minute apart).
+    pub concrete_to_gas_each: Vec<f64>,
+    /// The median of `concrete_to_gas_each`.
+    pub concrete_to_gas: f64,
     /// Cases not run.
     pub skipped: Vec<Skipped>,
 }
@@ -183,40 +190,59 @@ pub fn triad(n: usize, threads: usize, repeats: usize) -> f64 {
     })
 }
 
-fn time_case(
-    name: &str,
-    text: &str,
+/// One timed run of a case.
+struct Run {
+    wall: f64,
+    timers: [f64; KERNELS.len()],
+    cells: usize,
+    bytes: usize,
+    particles: usize,
+    peak_memory: u64,
+}
+
+/// A case as the benchmark runs it: scene text, optional cell size, cycles, step cap.
+struct Case<'a> {
+    name: &'a str,
+    text: &'a str,
     cell: Option<f64>,
     steps: u64,
     cap: f64,
-    threads: usize,
-    repeats: usize,
-    triad_bw: f64,
-) -> Result<CaseResult> {
-    let mut walls = Vec::new();
-    let mut timers = [0.0; KERNELS.len()];
-    let mut cells = 0;
-    let mut bytes = 0;
-    let mut particles = 0;
-    for _ in 0..repeats {
-        let (mut sim, _) = scene::parse_scaled(text, Path::new("bench.toml"), cell)?;
-        sim.threads = threads;
-        sim.set_control("history_every", 1e9)?;
-        sim.initialize()?;
-        let t0 = Instant::now();
-        for _ in 0..steps {
-            sim.step(cap)?;
-        }
-        walls.push(t0.elapsed().as_secs_f64());
-        let solver = sim.running("bench")?;
-        timers = solver.timers;
-        particles = solver.rebar.as_ref().map_or(0, |r| r.total);
-        cells = solver.grid.cells.iter().product();
-        bytes = crate::fields::bytes_per_cell(&sim.materials);
+}
+
+fn time_once(case: &Case, threads: usize) -> Result<Run> {
+    let (mut sim, _) = scene::parse_scaled(case.text, Path::new("bench.toml"), case.cell)?;
+    sim.threads = threads;
+    sim.set_control("history_every", 1e9)?;
+    sim.initialize()?;
+    let t0 = Instant::now();
+    for _ in 0..case.steps {
+        sim.step(case.cap)?;
     }
-    let mut sorted = walls.clone();
+    let wall = t0.elapsed().as_secs_f64();
+    let solver = sim.running("bench")?;
+    Ok(Run {
+        wall,
+        timers: solver.timers,
+        cells: solver.grid.cells.iter().product(),
+        bytes: crate::fields::bytes_per_cell(&sim.materials),
+        particles: solver.rebar.as_ref().map_or(0, |r| r.total),
+        peak_memory: peak_memory(),
+    })
+}
+
+fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
     sorted.sort_by(f64::total_cmp);
-    let wall = sorted[sorted.len() / 2];
+    sorted[sorted.len() / 2]
+}
+
+/// The case's figures from its runs (the median wall time; the kernel shares, particle rate and
+/// peak memory of the last run).
+fn summarise(case: &Case, runs: &[Run], threads: usize, triad_bw: f64) -> CaseResult {
+    let last = runs.last().expect("a case runs at least once");
+    let walls: Vec<f64> = runs.iter().map(|r| r.wall).collect();
+    let (cells, steps, bytes, timers) = (last.cells, case.steps, last.bytes, last.timers);
+    let wall = median(&walls);
     let rate = cells as f64 * steps as f64 / wall;
     let total: f64 = timers.iter().sum();
     let kernel_share =
@@ -225,10 +251,11 @@ fn time_case(
     let per_update = if total > 0.0 { 2 * bytes } else { 0 };
     let eff = rate * per_update as f64;
     let rebar_seconds = KERNELS.iter().position(|k| *k == "rebar").map_or(0.0, |i| timers[i]);
+    let particles = last.particles;
     let particle_rate =
         if particles > 0 && rebar_seconds > 0.0 { particles as f64 * steps as f64 / rebar_seconds } else { 0.0 };
-    Ok(CaseResult {
-        name: name.to_string(),
+    CaseResult {
+        name: case.name.to_string(),
         cells,
         steps,
         wall_seconds: wall,
@@ -239,17 +266,18 @@ fn time_case(
         bytes_per_cell_update: per_update,
         effective_bandwidth_bytes_per_second: eff,
         fraction_of_triad_bandwidth: eff / triad_bw,
-        peak_memory_bytes: peak_memory(),
+        peak_memory_bytes: last.peak_memory,
         threads,
-        repeats,
+        repeats: runs.len(),
         wall_seconds_each: walls,
         particles,
         particle_updates_per_second: particle_rate,
-    })
+    }
 }
 
-/// Runs the benchmark: every case with `threads` threads (median of 3 repeats, 1 in quick
-/// mode); `progress` is told each case's name before it runs.
+/// Runs the benchmark: every case with `threads` threads (median of 3 repeats, run in rounds
+/// over the cases; 1 in quick mode); `progress` is told each case's name and round before it
+/// runs.
 pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Result<Report> {
     let threads = threads.max(1);
     let repeats = if quick { 1 } else { 3 };
@@ -263,19 +291,28 @@ pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Resul
     // a grid of void has no stable step of its own: it is stepped at 1 us
     let inf = f64::INFINITY;
     let slab_cell = if quick { 0.08 } else { 0.02 };
-    let cases: [(&str, &str, Option<f64>, u64, f64); 6] = [
-        ("gas", &gas, None, gas_steps, inf),
-        ("solid", TAYLOR, None, other_steps, inf),
-        ("concrete", FORRESTAL, Some(0.016), other_steps, inf),
-        ("void", &void, Some(0.016), other_steps, 1e-6),
-        ("rebar", RC_SLAB, Some(slab_cell), other_steps, inf),
-        ("plain_slab", PLAIN_SLAB, Some(slab_cell), other_steps, inf),
+    let cases = [
+        Case { name: "gas", text: &gas, cell: None, steps: gas_steps, cap: inf },
+        Case { name: "solid", text: TAYLOR, cell: None, steps: other_steps, cap: inf },
+        Case { name: "concrete", text: FORRESTAL, cell: Some(0.016), steps: other_steps, cap: inf },
+        Case { name: "void", text: &void, cell: Some(0.016), steps: other_steps, cap: 1e-6 },
+        Case { name: "rebar", text: RC_SLAB, cell: Some(slab_cell), steps: other_steps, cap: inf },
+        Case { name: "plain_slab", text: PLAIN_SLAB, cell: Some(slab_cell), steps: other_steps, cap: inf },
     ];
-    let mut out = Vec::new();
-    for (name, text, cell, steps, cap) in cases {
-        progress(name);
-        out.push(time_case(name, text, cell, steps, cap, threads, repeats, triad_bw)?);
+    // The repeats go in rounds over all the cases, so that each round's ratios between cases
+    // (concrete against gas) are measured minutes apart at most, on a machine whose speed
+    // drifts by more than the changes measured (docs/PERFORMANCE.md)
+    let mut runs: Vec<Vec<Run>> = cases.iter().map(|_| Vec::new()).collect();
+    for round in 0..repeats {
+        for (case, case_runs) in cases.iter().zip(&mut runs) {
+            progress(&format!("{} (round {} of {repeats})", case.name, round + 1));
+            case_runs.push(time_once(case, threads)?);
+        }
     }
+    // cell-updates per second of case `c` in round `r`
+    let rate = |c: usize, r: usize| (runs[c][r].cells as u64 * cases[c].steps) as f64 / runs[c][r].wall;
+    let concrete_to_gas_each: Vec<f64> = (0..repeats).map(|r| rate(2, r) / rate(0, r)).collect();
+    let out = cases.iter().zip(&runs).map(|(case, r)| summarise(case, r, threads, triad_bw)).collect();
     Ok(Report {
         version: env!("CARGO_PKG_VERSION").to_string(),
         quick,
@@ -283,6 +320,8 @@ pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Resul
         triad_bytes_per_second: triad_bw,
         triad_elements,
         cases: out,
+        concrete_to_gas: median(&concrete_to_gas_each),
+        concrete_to_gas_each,
         skipped: Vec::new(),
     })
 }

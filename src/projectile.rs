@@ -94,6 +94,13 @@ impl Geometry {
     /// Signed distance (m, negative inside) from the meridian-plane point (xi, r >= 0) to the
     /// body surface: exact for the solid of revolution.
     pub fn signed_distance_meridian(&self, xi: f64, r: f64) -> f64 {
+        self.meridian_distance(xi, r, true)
+    }
+    /// [`Geometry::signed_distance_meridian`]; with `bounded`, the nose arc's distance is not
+    /// computed where its lower bound, the distance to the arc's whole circle, exceeds the
+    /// shank's distance by more than round-off (1e-9 of the arc's radius; the arc's distance
+    /// is then not the minimum, so the result has the same bits).
+    fn meridian_distance(&self, xi: f64, r: f64, bounded: bool) -> f64 {
         let (a, xb, l) = (self.radius(), self.xi_base(), self.length);
         let seg = |p0: (f64, f64), p1: (f64, f64)| {
             let (dx, dy) = (p1.0 - p0.0, p1.1 - p0.1);
@@ -115,16 +122,25 @@ impl Geometry {
                 d0.min(d1)
             }
         };
-        let mut d = seg((0.0, 0.0), (0.0, a)).min(seg((0.0, a), (xb, a)));
-        d = d.min(match self.nose {
+        let shank = seg((0.0, 0.0), (0.0, a)).min(seg((0.0, a), (xb, a)));
+        // the distance to the arc is at least that to its circle
+        let beyond = |c: (f64, f64), rad: f64| {
+            bounded && (((xi - c.0).powi(2) + (r - c.1).powi(2)).sqrt() - rad).abs() - shank > 1e-9 * rad
+        };
+        let d = shank.min(match self.nose {
             Nose::Ogive { crh } => {
                 let big = crh * self.diameter;
                 // centre (xb, -(R - a)); from the nose base (angle th1) down to the tip (th0)
                 let c = (xb, -(big - a));
-                let th1 = std::f64::consts::FRAC_PI_2;
-                let th0 = (0.0 - c.1).atan2(l - c.0);
-                arc(c, big, th0, th1)
+                if beyond(c, big) {
+                    shank
+                } else {
+                    let th1 = std::f64::consts::FRAC_PI_2;
+                    let th0 = (0.0 - c.1).atan2(l - c.0);
+                    arc(c, big, th0, th1)
+                }
             }
+            Nose::Hemisphere if beyond((xb, 0.0), a) => shank,
             Nose::Hemisphere => arc((xb, 0.0), a, 0.0, std::f64::consts::FRAC_PI_2),
             Nose::Flat => seg((l, 0.0), (l, a)),
         });
@@ -386,6 +402,38 @@ mod tests {
             let h = Geometry { nose, ..g };
             assert!((h.signed_distance_meridian(h.length + 0.01, 0.0) - 0.01).abs() < 1e-12);
         }
+    }
+
+    /// The nose arc skipped where its circle is farther than the shank gives the bits of the
+    /// full computation, for every nose, at points on a fine grid around the body and on and
+    /// near the arcs' ends (where the circle's bound is tight).
+    #[test]
+    fn bounded_distance_gives_the_full_bits() {
+        let g = forrestal();
+        let mut points = 0;
+        for nose in [Nose::Ogive { crh: 3.0 }, Nose::Ogive { crh: 1.2 }, Nose::Hemisphere, Nose::Flat] {
+            let h = Geometry { nose, ..g };
+            let mut check = |xi: f64, r: f64| {
+                let (fast, full) = (h.meridian_distance(xi, r, true), h.meridian_distance(xi, r, false));
+                assert_eq!(fast.to_bits(), full.to_bits(), "{nose:?} at ({xi}, {r})");
+                points += 1;
+            };
+            for i in 0..=400 {
+                for j in 0..=100 {
+                    check(-0.05 + 0.65 * i as f64 / 400.0, 0.1 * j as f64 / 100.0);
+                }
+            }
+            // the nose base and the tip, and points a few ulps to 1e-6 m around them
+            let xb = h.xi_base();
+            for (x0, r0) in [(xb, h.radius()), (h.length, 0.0), (h.length, h.profile(h.length))] {
+                for dx in [-1e-6, -1e-12, -1e-16, 0.0, 1e-16, 1e-12, 1e-6] {
+                    for dr in [-1e-6, -1e-12, 0.0, 1e-12, 1e-6] {
+                        check(x0 + dx, (r0 + dr).max(0.0));
+                    }
+                }
+            }
+        }
+        assert!(points > 160_000, "{points} points");
     }
 
     #[test]

@@ -32,6 +32,10 @@ fn quick_bench_reports_every_case() {
     }
     // the CloverLeaf problem at the quick size
     assert_eq!(report.cases[0].cells, 16 * 16 * 16);
+    // the concrete / gas ratio of the one round, from the two cases' rates
+    assert_eq!(report.concrete_to_gas_each.len(), 1);
+    let ratio = report.cases[2].cell_updates_per_second / report.cases[0].cell_updates_per_second;
+    assert!((report.concrete_to_gas - ratio).abs() <= 1e-12 * ratio, "{} vs {ratio}", report.concrete_to_gas);
     // JSON round trip of the report
     let text = serde_json::to_string(&report).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();

@@ -228,6 +228,12 @@ fn bench(quick: bool, threads: Option<usize>, out: &std::path::Path) -> Result<(
             println!("          particles: {}, {:.4e} particle-updates/s", c.particles, c.particle_updates_per_second);
         }
     }
+    let rounds: Vec<String> = report.concrete_to_gas_each.iter().map(|r| format!("{:.1}%", 100.0 * r)).collect();
+    println!(
+        "concrete / gas per cell-update: {:.1}% (median of the rounds: {}; target >= 35%)",
+        100.0 * report.concrete_to_gas,
+        rounds.join(", ")
+    );
     for s in &report.skipped {
         println!("{:<9} not run: {}", s.name, s.reason);
     }
