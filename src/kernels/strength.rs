@@ -50,6 +50,8 @@ pub fn component(a: usize, b: usize) -> usize {
 /// update uses, from one evaluation of each face velocity: the time-centred one (from the
 /// mean of `v0` and `v1`) and the end-of-step one (from `v1`). The end-of-step one is written
 /// as the time-centred form with v1 in both places, so it has the same bits as that form.
+/// Each component's 8 corner values are read once and each face's average is formed from them
+/// in `face_velocity`'s order (the same bits as 36 calls of it).
 #[inline(always)]
 pub fn gradients(
     grid: &Grid,
@@ -61,18 +63,28 @@ pub fn gradients(
 ) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
     let (mut mid, mut end) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
     let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
+    let s = grid.nstride();
+    let n = grid.n(i, j, k);
+    // corner c = di + 2 dj + 4 dk of the cell
+    let corners = |vel: &[f64]| -> [f64; 8] {
+        std::array::from_fn(|c| vel[n + (c & 1) * s[0] + ((c >> 1) & 1) * s[1] + (c >> 2) * s[2]])
+    };
+    // `face_velocity` of the cell's face normal to b on side 0 (low) or 1 (high): its nodes in
+    // the order n, n + (lower other axis), n + (higher other axis), n + both
+    let face = |u: &[f64; 8], b: usize, side: usize| {
+        let (p, q) = match b {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
+        let c = side << b;
+        0.25 * (u[c] + u[c | 1 << p] + u[c | 1 << q] + u[c | 1 << p | 1 << q])
+    };
     for a in 0..3 {
+        let (u0, u1) = (corners(&v0[a]), corners(&v1[a]));
         for b in 0..3 {
-            let (mut ip, mut jp, mut kp) = (i, j, k);
-            match b {
-                0 => ip += 1,
-                1 => jp += 1,
-                _ => kp += 1,
-            }
-            let (hi0, hi1) =
-                (super::face_velocity(grid, &v0[a], b, ip, jp, kp), super::face_velocity(grid, &v1[a], b, ip, jp, kp));
-            let (lo0, lo1) =
-                (super::face_velocity(grid, &v0[a], b, i, j, k), super::face_velocity(grid, &v1[a], b, i, j, k));
+            let (hi0, hi1) = (face(&u0, b, 1), face(&u1, b, 1));
+            let (lo0, lo1) = (face(&u0, b, 0), face(&u1, b, 0));
             mid[a][b] = 0.5 * ((hi0 + hi1) - (lo0 + lo1)) / w[b];
             end[a][b] = 0.5 * ((hi1 + hi1) - (lo1 + lo1)) / w[b];
         }
@@ -265,5 +277,47 @@ pub fn compaction(grid: &Grid, strengths: &[Strength], mats: &mut [MaterialField
                 d_o.set(c, d);
             });
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Axis, GradedSegment};
+    use crate::simd::samples;
+
+    /// The gradients from each component's 8 corners give the bits of the form that calls
+    /// `face_velocity` for every face (pseudo-random velocities with special values, a graded
+    /// grid, every cell).
+    #[test]
+    fn gradients_give_the_face_velocity_forms_bits() {
+        let x = Axis::uniform(0.0, 1.0, 5).unwrap();
+        let y = Axis::graded(&[GradedSegment { start: 0.0, end: 1.0, size_start: 0.1, size_end: 0.3 }]).unwrap();
+        let z = Axis::uniform(-0.5, 0.7, 4).unwrap();
+        let g = Grid::new([&x, &y, &z]);
+        let nn = g.node_len();
+        let v0: [Vec<f64>; 3] = std::array::from_fn(|d| samples(nn, 10 + d as u64));
+        let v1: [Vec<f64>; 3] = std::array::from_fn(|d| samples(nn, 20 + d as u64));
+        for k in g.irange(2) {
+            for j in g.irange(1) {
+                for i in g.irange(0) {
+                    let (mid, end) = gradients(&g, &v0, &v1, i, j, k);
+                    let w = [g.width[0][i], g.width[1][j], g.width[2][k]];
+                    for a in 0..3 {
+                        for b in 0..3 {
+                            let (ip, jp, kp) =
+                                (i + usize::from(b == 0), j + usize::from(b == 1), k + usize::from(b == 2));
+                            let fv = |v: &[f64], i, j, k| super::super::face_velocity(&g, v, b, i, j, k);
+                            let (hi0, hi1) = (fv(&v0[a], ip, jp, kp), fv(&v1[a], ip, jp, kp));
+                            let (lo0, lo1) = (fv(&v0[a], i, j, k), fv(&v1[a], i, j, k));
+                            let want_mid = 0.5 * ((hi0 + hi1) - (lo0 + lo1)) / w[b];
+                            let want_end = 0.5 * ((hi1 + hi1) - (lo1 + lo1)) / w[b];
+                            assert_eq!(mid[a][b].to_bits(), want_mid.to_bits(), "cell ({i}, {j}, {k}) G[{a}][{b}]");
+                            assert_eq!(end[a][b].to_bits(), want_end.to_bits(), "cell ({i}, {j}, {k}) G[{a}][{b}]");
+                        }
+                    }
+                }
+            }
+        }
     }
 }
