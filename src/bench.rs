@@ -309,9 +309,12 @@ pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Resul
             case_runs.push(time_once(case, threads)?);
         }
     }
-    // cell-updates per second of case `c` in round `r`
-    let rate = |c: usize, r: usize| (runs[c][r].cells as u64 * cases[c].steps) as f64 / runs[c][r].wall;
-    let concrete_to_gas_each: Vec<f64> = (0..repeats).map(|r| rate(2, r) / rate(0, r)).collect();
+    // cell-updates per second of the case named `name` in round `r`
+    let rate = |name: &str, r: usize| {
+        let c = cases.iter().position(|case| case.name == name).expect("a case of the list");
+        (runs[c][r].cells as u64 * cases[c].steps) as f64 / runs[c][r].wall
+    };
+    let concrete_to_gas_each: Vec<f64> = (0..repeats).map(|r| rate("concrete", r) / rate("gas", r)).collect();
     let out = cases.iter().zip(&runs).map(|(case, r)| summarise(case, r, threads, triad_bw)).collect();
     Ok(Report {
         version: env!("CARGO_PKG_VERSION").to_string(),

@@ -87,12 +87,9 @@ fn sign(a: usize, bit: usize) -> f64 {
 /// (sum, and the sums weighted by xi, eta, zeta).
 #[inline(always)]
 fn corners(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> ([f64; 8], [f64; 4]) {
-    let s = grid.nstride();
-    let n0 = grid.n(i, j, k);
-    let mut u = [0.0; 8];
+    let u = super::cell_corners(grid, vel, i, j, k);
     let mut m = [0.0; 4];
-    for (a, v) in u.iter_mut().enumerate() {
-        *v = vel[n0 + (a & 1) * s[0] + ((a >> 1) & 1) * s[1] + (a >> 2) * s[2]];
+    for (a, v) in u.iter().enumerate() {
         m[0] += *v;
         m[1] += sign(a, 0) * *v;
         m[2] += sign(a, 1) * *v;

@@ -59,6 +59,14 @@ pub(crate) fn row_face_nodes(r: std::ops::Range<usize>, whole: bool) -> impl Ite
     all.into_iter().flatten().chain(ends.into_iter().flatten())
 }
 
+/// A node field at the 8 corners of cell (i, j, k), corner c = di + 2 dj + 4 dk.
+#[inline(always)]
+pub(crate) fn cell_corners(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+    let s = grid.nstride();
+    let n = grid.n(i, j, k);
+    std::array::from_fn(|c| vel[n + (c & 1) * s[0] + ((c >> 1) & 1) * s[1] + (c >> 2) * s[2]])
+}
+
 /// Average of the `d`-component of node velocity over the 4 nodes of the `d`-face of cell
 /// `(i,j,k)` at its low side (node plane `i` for d = 0).
 #[inline(always)]

@@ -63,12 +63,6 @@ pub fn gradients(
 ) -> ([[f64; 3]; 3], [[f64; 3]; 3]) {
     let (mut mid, mut end) = ([[0.0; 3]; 3], [[0.0; 3]; 3]);
     let w = [grid.width[0][i], grid.width[1][j], grid.width[2][k]];
-    let s = grid.nstride();
-    let n = grid.n(i, j, k);
-    // corner c = di + 2 dj + 4 dk of the cell
-    let corners = |vel: &[f64]| -> [f64; 8] {
-        std::array::from_fn(|c| vel[n + (c & 1) * s[0] + ((c >> 1) & 1) * s[1] + (c >> 2) * s[2]])
-    };
     // `face_velocity` of the cell's face normal to b on side 0 (low) or 1 (high): its nodes in
     // the order n, n + (lower other axis), n + (higher other axis), n + both
     let face = |u: &[f64; 8], b: usize, side: usize| {
@@ -81,6 +75,7 @@ pub fn gradients(
         0.25 * (u[c] + u[c | 1 << p] + u[c | 1 << q] + u[c | 1 << p | 1 << q])
     };
     for a in 0..3 {
+        let corners = |v: &[f64]| super::cell_corners(grid, v, i, j, k);
         let (u0, u1) = (corners(&v0[a]), corners(&v1[a]));
         for b in 0..3 {
             let (hi0, hi1) = (face(&u0, b, 1), face(&u1, b, 1));
