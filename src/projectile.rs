@@ -109,11 +109,18 @@ impl Geometry {
             let (qx, qy) = (p0.0 + t * dx - xi, p0.1 + t * dy - r);
             (qx * qx + qy * qy).sqrt()
         };
-        // arc from angle th0 to th1 (counter-clockwise) about c with radius rad
-        let arc = |c: (f64, f64), rad: f64, th0: f64, th1: f64| {
-            let th = (r - c.1).atan2(xi - c.0);
+        let shank = seg((0.0, 0.0), (0.0, a)).min(seg((0.0, a), (xb, a)));
+        // arc from angle th0 to th1 (counter-clockwise) about c with radius rad; the distance
+        // to it is at least `gap`, that to its whole circle, so where that exceeds the shank's
+        // (`bounded`) the shank's is returned, the minimum either way
+        let arc = |c: (f64, f64), rad: f64, th0: &dyn Fn() -> f64, th1: f64| {
+            let gap = (((xi - c.0).powi(2) + (r - c.1).powi(2)).sqrt() - rad).abs();
+            if bounded && gap - shank > 1e-9 * rad {
+                return shank;
+            }
+            let (th, th0) = ((r - c.1).atan2(xi - c.0), th0());
             if th >= th0 && th <= th1 {
-                (((xi - c.0).powi(2) + (r - c.1).powi(2)).sqrt() - rad).abs()
+                gap
             } else {
                 let e0 = (c.0 + rad * th0.cos(), c.1 + rad * th0.sin());
                 let e1 = (c.0 + rad * th1.cos(), c.1 + rad * th1.sin());
@@ -122,26 +129,14 @@ impl Geometry {
                 d0.min(d1)
             }
         };
-        let shank = seg((0.0, 0.0), (0.0, a)).min(seg((0.0, a), (xb, a)));
-        // the distance to the arc is at least that to its circle
-        let beyond = |c: (f64, f64), rad: f64| {
-            bounded && (((xi - c.0).powi(2) + (r - c.1).powi(2)).sqrt() - rad).abs() - shank > 1e-9 * rad
-        };
         let d = shank.min(match self.nose {
             Nose::Ogive { crh } => {
                 let big = crh * self.diameter;
                 // centre (xb, -(R - a)); from the nose base (angle th1) down to the tip (th0)
                 let c = (xb, -(big - a));
-                if beyond(c, big) {
-                    shank
-                } else {
-                    let th1 = std::f64::consts::FRAC_PI_2;
-                    let th0 = (0.0 - c.1).atan2(l - c.0);
-                    arc(c, big, th0, th1)
-                }
+                arc(c, big, &|| (0.0 - c.1).atan2(l - c.0), std::f64::consts::FRAC_PI_2)
             }
-            Nose::Hemisphere if beyond((xb, 0.0), a) => shank,
-            Nose::Hemisphere => arc((xb, 0.0), a, 0.0, std::f64::consts::FRAC_PI_2),
+            Nose::Hemisphere => arc((xb, 0.0), a, &|| 0.0, std::f64::consts::FRAC_PI_2),
             Nose::Flat => seg((l, 0.0), (l, a)),
         });
         if r <= self.profile(xi) && (0.0..=l).contains(&xi) { -d } else { d }
