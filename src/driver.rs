@@ -655,13 +655,7 @@ impl Solver {
                     bc,
                 );
                 if self.controls.kinetic_energy_fix {
-                    let e = advec_mom::kinetic_energy_fix(
-                        g,
-                        &mut f.mats,
-                        &f.cell_mass,
-                        &f.node_mass_post,
-                        &f.kinetic_defect,
-                    );
+                    let e = advec_mom::kinetic_energy_fix(g, &mut f.mats, &f.cell_mass, &f.kinetic_defect);
                     self.energy_unbalanced.merge(&e);
                 }
                 if open {

@@ -114,7 +114,8 @@ pub struct Fields {
     pub momentum_flux: [Vec<f64>; 3],
     /// Remap work: kinetic energy flux between nodes, J.
     pub kinetic_flux: Vec<f64>,
-    /// Remap work: kinetic energy lost by the momentum remap at each node, J.
+    /// Remap work: kinetic energy lost by the momentum remap at each node per unit of its
+    /// post-sweep mass, J/kg (0 where that mass is 0).
     pub kinetic_defect: Vec<f64>,
     /// How many of the momentum remap's 8 work arrays (`momentum_work` order) live in the
     /// strength materials' extra-quantity face fluxes (`swap_momentum_loan`); those are not

@@ -105,7 +105,8 @@ pub fn node_mass(
 }
 
 /// Momentum and kinetic-energy fluxes between nodes, then the velocity update of the interior
-/// nodes; writes each node's kinetic energy defect.
+/// nodes; writes each node's kinetic energy defect per unit of its post-sweep mass (J/kg, 0
+/// where that mass is 0: one division per node, not one per cell and node in the fix).
 pub fn update(
     grid: &Grid,
     dir: usize,
@@ -181,11 +182,13 @@ pub fn update(
                 // velocities); the momentum this changes is the residue's, negligible.
                 // (mpre is derived from mpost and the fluxes, so where the cell remap flushed a
                 // residue it can even come out negative: then u0 carries no information.)
+                // one division per node (the velocities and the defect are per unit of mpost)
+                let per_mass = 1.0 / mpost;
                 let outflow = nf_out.max(0.0) + (-nf_in).max(0.0);
                 let emptied = mpre <= 0.0 || outflow > mpre || mpost < 1e-3 * (mpre + nf_in.abs() + nf_out.abs());
                 for d in 0..3 {
                     let u0 = vel_row[d][t];
-                    let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) / mpost;
+                    let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) * per_mass;
                     if emptied {
                         let own = mpre > 0.0 || (nf_in == 0.0 && nf_out == 0.0);
                         let (mut lo, mut hi) = if own { (u0, u0) } else { (f64::INFINITY, f64::NEG_INFINITY) };
@@ -213,13 +216,15 @@ pub fn update(
                     ke_new += u1 * u1;
                     vel_row[d][t] = u1;
                 }
-                defect_row[t] = 0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new;
+                defect_row[t] = (0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new) * per_mass;
             }
         }
     });
 }
 
-/// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass.
+/// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass
+/// (`ke_defect` per unit node mass, from [`update`]: a cell's share is its eighth of the mass
+/// times that).
 /// A negative share (the remap created kinetic energy) is taken from internal energy only down
 /// to zero, and cells holding only dust receive nothing. Returns the change of total energy
 /// these two exceptions cause (J, positive = energy created) so the driver can account for it.
@@ -227,7 +232,6 @@ pub fn kinetic_energy_fix(
     grid: &Grid,
     mats: &mut [MaterialFields],
     cell_mass: &[f64],
-    mass_post: &[f64],
     ke_defect: &[f64],
 ) -> crate::exact::ExactSum {
     let mut outs: Vec<Option<Out>> = Vec::new();
@@ -249,17 +253,15 @@ pub fn kinetic_energy_fix(
                 return;
             }
             let n0 = grid.n(i, j, k);
-            let mut e = 0.0;
+            let mut defect = 0.0;
             for dk in 0..2 {
                 for dj in 0..2 {
                     for di in 0..2 {
-                        let n = n0 + di * ns[0] + dj * ns[1] + dk * ns[2];
-                        if mass_post[n] > 0.0 {
-                            e += ke_defect[n] * (0.125 * mc) / mass_post[n];
-                        }
+                        defect += ke_defect[n0 + di * ns[0] + dj * ns[1] + dk * ns[2]];
                     }
                 }
             }
+            let e = 0.125 * mc * defect;
             let matter: f64 = mats_vf.iter().map(|v| if v.is_empty() { 1.0 } else { v[c] }).sum();
             if matter < crate::materials::VF_DUST {
                 // dust only: its share is not returned, so the total falls by it

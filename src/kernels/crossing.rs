@@ -119,7 +119,7 @@ pub struct Sweep<'a> {
     pub momentum_flux: &'a [Vec<f64>; 3],
     /// Kinetic energy flux from node n to node n + 1 along dir, J.
     pub kinetic_flux: &'a [f64],
-    /// Each node's kinetic energy defect, J.
+    /// Each node's kinetic energy defect per unit of its post-sweep mass, J/kg.
     pub kinetic_defect: &'a [f64],
 }
 
@@ -189,8 +189,7 @@ fn open_face_nodes(grid: &Grid, bc: &Boundaries, s: &Sweep, k: usize, saved: &[[
             ke0 += u0[d] * u0[d];
             ke1 += u1[d] * u1[d];
         }
-        let share = if s.mass_post[n] > 0.0 { m_post / s.mass_post[n] } else { 0.0 };
-        acc[ENERGY].add(0.5 * m_post * ke1 - 0.5 * m_pre * ke0 + share * s.kinetic_defect[n]);
+        acc[ENERGY].add(0.5 * m_post * ke1 - 0.5 * m_pre * ke0 + m_post * s.kinetic_defect[n]);
     });
 }
 

@@ -77,39 +77,51 @@ pub fn coefficient(grid: &Grid, cells: &Cells, void: &[f64], i: usize, j: usize,
     0.25 * kappa * r * area
 }
 
-/// Sign of corner `a` (= di + 2 dj + 4 dk) along axis `bit`: xi, eta or zeta = +-1.
+/// The hourglass modes of a node field at the corners of a cell: its products Gamma_b . u
+/// with the patterns xi eta, xi zeta, eta zeta and xi eta zeta (xi, eta, zeta = +-1 at corner
+/// a = di + 2 dj + 4 dk), by the butterflies of the 8-point Walsh-Hadamard transform (18 adds).
 #[inline(always)]
-fn sign(a: usize, bit: usize) -> f64 {
-    if (a >> bit) & 1 == 1 { 1.0 } else { -1.0 }
+fn modes(u: &[f64; 8]) -> [f64; 4] {
+    // along xi: the sums and differences of the corner pairs dj + 2 dk
+    let s: [f64; 4] = std::array::from_fn(|p| u[2 * p + 1] + u[2 * p]);
+    let d: [f64; 4] = std::array::from_fn(|p| u[2 * p + 1] - u[2 * p]);
+    // along eta, per dk: the xi eta, xi and eta parts
+    let xi_eta = [d[1] - d[0], d[3] - d[2]];
+    let xi = [d[1] + d[0], d[3] + d[2]];
+    let eta = [s[1] - s[0], s[3] - s[2]];
+    [xi_eta[0] + xi_eta[1], xi[1] - xi[0], eta[1] - eta[0], xi_eta[1] - xi_eta[0]]
 }
 
-/// Velocity component at the 8 corners of cell (i, j, k) and the moments of its linear fit
-/// (sum, and the sums weighted by xi, eta, zeta).
+/// 8 P u at the 8 corners from the modes `h` of [`modes`]: sum_b h_b Gamma_b,a. The 4 patterns
+/// are orthogonal with norm^2 8 over the corners, so this is 8x the projection on them, which
+/// on the grid's box cells is u minus its trilinear fit's linear part.
 #[inline(always)]
-fn corners(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> ([f64; 8], [f64; 4]) {
-    let u = super::cell_corners(grid, vel, i, j, k);
-    let mut m = [0.0; 4];
-    for (a, v) in u.iter().enumerate() {
-        m[0] += *v;
-        m[1] += sign(a, 0) * *v;
-        m[2] += sign(a, 1) * *v;
-        m[3] += sign(a, 2) * *v;
+fn corner_parts(h: &[f64; 4]) -> [f64; 8] {
+    let [xi_eta, xi_zeta, eta_zeta, xi_eta_zeta] = *h;
+    let mut p = [0.0; 8];
+    for (dk, zeta) in [(0, -1.0), (1, 1.0)] {
+        // at this zeta, the coefficients of xi eta, xi and eta
+        let (a, b, c) = (xi_eta + zeta * xi_eta_zeta, zeta * xi_zeta, zeta * eta_zeta);
+        let (apc, amc) = (a + c, a - c);
+        p[4 * dk] = amc - b;
+        p[4 * dk + 1] = b - apc;
+        p[4 * dk + 2] = -amc - b;
+        p[4 * dk + 3] = apc + b;
     }
-    (u, m)
+    p
 }
 
-/// Hourglass part of corner `a`: its value minus the linear fit there.
+/// 8 P u of a velocity component at the 8 corners of cell (i, j, k).
 #[inline(always)]
-fn hourglass_part(u: &[f64; 8], m: &[f64; 4], a: usize) -> f64 {
-    u[a] - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3])
+fn parts(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+    corner_parts(&modes(&super::cell_corners(grid, vel, i, j, k)))
 }
 
 /// Hourglass part P u of a velocity component at the 8 corners of cell (i, j, k), corner
 /// a = di + 2 dj + 4 dk.
 #[inline(always)]
 pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
-    let (u, m) = corners(grid, vel, i, j, k);
-    std::array::from_fn(|a| hourglass_part(&u, &m, a))
+    parts(grid, vel, i, j, k).map(|p| 0.125 * p)
 }
 
 /// Hourglass force on node (i, j, k) from its 8 cells, N (three components), ghosts included
@@ -142,8 +154,7 @@ pub fn node_force(
                 // the node is corner (1 - di, 1 - dj, 1 - dk) of that cell
                 let a = (1 - di) + 2 * (1 - dj) + 4 * (1 - dk);
                 for (d, fd) in f.iter_mut().enumerate() {
-                    let (u, m) = corners(grid, &vel[d], ci, cj, ck);
-                    *fd -= 8.0 * q * hourglass_part(&u, &m, a);
+                    *fd -= q * parts(grid, &vel[d], ci, cj, ck)[a];
                 }
             }
         }
@@ -154,7 +165,7 @@ pub fn node_force(
 /// The hourglass terms of the cells around a plane of node rows, each cell's computed once
 /// per plane: for node row (j, k) the cell rows j - 1 and j of cell planes k - 1 and k, with
 /// the cell row j kept for node row j + 1 (the rows go up in j). Per cell: its coefficient Q
-/// and, where Q > 0, the hourglass part P u of each velocity component at its 8 corners,
+/// and, where Q > 0, 8 P u (the hourglass part, see [`corner_parts`]) of each velocity component at its 8 corners,
 /// computed by the same expressions as [`node_force`], so [`RowCache::node_force`] gives its
 /// bits.
 pub struct RowCache {
@@ -162,12 +173,12 @@ pub struct RowCache {
     len: usize,
     /// Cell row held by each of the two row slots (usize::MAX: none).
     held: [usize; 2],
-    /// Per slot and cell plane (dk): Q per cell, then the 24 hourglass parts (component d,
+    /// Per slot and cell plane (dk): Q per cell, then the 24 values 8 P u (component d,
     /// corner a at index 1 + 8 d + a) per cell, cell-major (25 values per cell).
     values: Vec<f64>,
 }
 
-/// Values per cell in a [`RowCache`]: Q and 3 x 8 hourglass parts.
+/// Values per cell in a [`RowCache`]: Q and 3 x 8 corner values 8 P u.
 const PER_CELL: usize = 25;
 
 impl RowCache {
@@ -213,10 +224,7 @@ impl RowCache {
                         continue;
                     }
                     for (d, vd) in vel.iter().enumerate() {
-                        let (u, m) = corners(grid, vd, ci, cj, ck);
-                        for a in 0..8 {
-                            v[1 + 8 * d + a] = hourglass_part(&u, &m, a);
-                        }
+                        v[1 + 8 * d..9 + 8 * d].copy_from_slice(&parts(grid, vd, ci, cj, ck));
                     }
                 }
             }
@@ -242,7 +250,7 @@ impl RowCache {
                     }
                     let a = (1 - di) + 2 * (1 - dj) + 4 * (1 - dk);
                     for (d, fd) in f.iter_mut().enumerate() {
-                        *fd -= 8.0 * q * v[1 + 8 * d + a];
+                        *fd -= q * v[1 + 8 * d + a];
                     }
                 }
             }
@@ -298,15 +306,16 @@ pub fn heat(grid: &Grid, dt: f64, cells: &Cells, v0: &[Vec<f64>; 3], v1: &[Vec<f
             if q == 0.0 {
                 return;
             }
+            // 8 Q (P u0).(P u_mid) = Q sum_b h0_b (h0_b + h1_b) / 2 (the patterns' norm^2 is 8)
             let mut w = 0.0;
             for d in 0..3 {
-                let r0 = residual(grid, &v0[d], i, j, k);
-                let r1 = residual(grid, &v1[d], i, j, k);
-                for a in 0..8 {
-                    w += r0[a] * 0.5 * (r0[a] + r1[a]);
+                let h0 = modes(&super::cell_corners(grid, &v0[d], i, j, k));
+                let h1 = modes(&super::cell_corners(grid, &v1[d], i, j, k));
+                for b in 0..4 {
+                    w += h0[b] * 0.5 * (h0[b] + h1[b]);
                 }
             }
-            let w = 8.0 * q * dt * w;
+            let w = q * dt * w;
             let c = grid.c(i, j, k);
             let mass = cells.density[c] * grid.volume(i, j, k);
             if mass <= 0.0 || w == 0.0 {
@@ -395,6 +404,38 @@ mod tests {
             }
         }
         assert!(nodes > 200 && zero_q > 20, "{nodes} nodes, {zero_q} cells without control");
+    }
+
+    /// The butterflies give the hourglass part by its definition, u minus the linear part of
+    /// its trilinear fit (moments 1, xi, eta, zeta over the corners / 8), to round-off (the
+    /// sums are reordered, at most a few ulps of the corner values), for corner values with
+    /// mixed signs and magnitudes.
+    #[test]
+    fn butterflies_give_the_linear_fit_residual() {
+        let sign = |a: usize, bit: usize| if (a >> bit) & 1 == 1 { 1.0 } else { -1.0 };
+        for n in 0..200u64 {
+            let u: [f64; 8] = std::array::from_fn(|a| {
+                let h = ((n * 8 + a as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11) as f64 / (1u64 << 53) as f64;
+                (h - 0.5) * 10f64.powi((n % 7) as i32 - 3)
+            });
+            let mut m = [0.0; 4];
+            for (a, v) in u.iter().enumerate() {
+                m[0] += v;
+                for bit in 0..3 {
+                    m[1 + bit] += sign(a, bit) * v;
+                }
+            }
+            let scale = u.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+            let got = corner_parts(&modes(&u));
+            for a in 0..8 {
+                let want = u[a] - 0.125 * (m[0] + sign(a, 0) * m[1] + sign(a, 1) * m[2] + sign(a, 2) * m[3]);
+                assert!(
+                    (0.125 * got[a] - want).abs() <= 8.0 * f64::EPSILON * scale,
+                    "corner {a}: {} vs {want}",
+                    0.125 * got[a]
+                );
+            }
+        }
     }
 
     /// Rigid motion and uniform strain (any linear field) carry no hourglass part, on a graded
