@@ -162,6 +162,15 @@ pub const VF_FLUSH: f64 = 1e-20;
 /// fraction of the mass that went through it).
 pub const MASS_ROUNDOFF: f64 = 1e-12;
 
+/// Void fraction below which the void left in a cell after a sweep is round-off of the volume
+/// balance (the materials' pre-sweep volumes plus their face volumes against the cell's
+/// post-sweep volume, computed in different orders) and is given to the materials. Left in
+/// place, such a trace (1e-16 of the cell, measured) appeared in pure concrete cells every
+/// sweep and spread through the fuzzy sharing: 19% of the Forrestal target's cells after 200
+/// cycles at 16 mm, each then treated as a free-surface cell (no hourglass control, void
+/// relaxation) and taking the remap's general path.
+pub const VOID_ROUNDOFF: f64 = 1e-12;
+
 /// Volume fractions below this are treated as absent for reconstruction (not for transport).
 const VF_PRESENT: f64 = 1e-8;
 
@@ -252,7 +261,61 @@ pub fn fluxes(
                 for i0 in faces.clone().step_by(CHUNK) {
                     let len = CHUNK.min(faces.end - i0);
                     chunk.moving = [false; crate::materials::MAX_MATERIALS];
-                    for t in 0..len {
+                    let lone = if multi && carried.is_empty() && shortcuts() {
+                        alone_chunk(mats, grid.c(i0, j, k), cs as usize, len)
+                    } else {
+                        None
+                    };
+                    if let Some(m) = lone {
+                        // one material alone around every face of the chunk: what the face loop
+                        // below gives each face, in loops over the chunk
+                        let f0 = grid.n(i0, j, k);
+                        let (cs, c0) = (cs as usize, grid.c(i0, j, k));
+                        let mf = &mats[m];
+                        let start = c0 - 2 * cs;
+                        let cells = |x| std::array::from_fn(|o| window(x, start + o * cs, len));
+                        let faces = [f0 - ns_dir, f0, f0 + ns_dir].map(|f| &vol_flux[f..f + len]);
+                        let [vol_o, mass_o_m, energy_o] =
+                            outs[m].each_ref().map(|o| unsafe { o.as_ref().unwrap().slice(f0, len) });
+                        // SAFETY (above and below): the faces of row (j, k) belong to this plane's task alone.
+                        let total = unsafe { mass_o.slice(f0, len) };
+                        alone_flux_row(
+                            true,
+                            faces,
+                            [window(pre, start + cs, len), window(pre, start + 2 * cs, len)],
+                            cells(&mf.density),
+                            cells(&mf.sie),
+                            [vol_o, mass_o_m, energy_o, total],
+                            &mut chunk.sigma[m][..len],
+                            &mut chunk.inflow[..len],
+                        );
+                        for (n, o) in outs.iter().enumerate().filter(|(n, _)| *n != m) {
+                            // the others' share is 0: volume sgn * 0, no mass, no energy
+                            let vol = unsafe { o[0].as_ref().unwrap().slice(f0, len) };
+                            for (v, inflow) in vol.iter_mut().zip(&chunk.inflow[..len]) {
+                                *v = if *inflow { 0.0 } else { -0.0 };
+                            }
+                            if !mats[n].is_void() {
+                                for q in &o[1..] {
+                                    unsafe { q.as_ref().unwrap().slice(f0, len) }.fill(0.0);
+                                }
+                                if extras {
+                                    chunk.mass[n][..len].fill(0.0);
+                                    chunk.sigma[n][..len].fill(0.0);
+                                    chunk.limited[n][..len].fill(false);
+                                }
+                            }
+                        }
+                        if extras {
+                            let mass = unsafe { outs[m][1].as_ref().unwrap().slice(f0, len) };
+                            chunk.mass[m][..len].copy_from_slice(mass);
+                            for (l, q) in chunk.limited[m][..len].iter_mut().zip(&*mass) {
+                                *l = *q != 0.0;
+                            }
+                            chunk.moving[m] = mass.iter().any(|q| *q != 0.0);
+                        }
+                    }
+                    for t in (0..len).filter(|_| lone.is_none()) {
                         let i = i0 + t;
                         let f = grid.n(i, j, k);
                         let c = grid.c(i, j, k) as isize;
@@ -378,6 +441,80 @@ pub fn fluxes(
     });
 }
 
+/// `len` values of `x` from `start`.
+#[inline(always)]
+fn window(x: &[f64], start: usize, len: usize) -> &[f64] {
+    &x[start..start + len]
+}
+
+/// The material that fills every cell the faces of a chunk can draw on alone, if there is one
+/// (cells at offsets -2 .. +1 along the sweep from each face's upper cell `c0 + t`): a massive
+/// material with fraction exactly 1 there, every other exactly 0 in both cells next to each
+/// face. For either sign of each face's flux, [`alone`] then names it. None when a material is
+/// particle-carried.
+fn alone_chunk(mats: &[MaterialFields], c0: usize, cs: usize, len: usize) -> Option<usize> {
+    if mats.iter().any(|m| m.carried || m.vf.is_empty()) {
+        return None;
+    }
+    let cells = |o: usize| c0 + o * cs - 2 * cs..c0 + o * cs - 2 * cs + len;
+    let m = mats.iter().position(|m| !m.is_void() && m.vf[c0 - cs] == 1.0)?;
+    let full = (0..4).all(|o| mats[m].vf[cells(o)].iter().all(|&f| f == 1.0));
+    let empty = |n: usize| (1..3).all(|o| mats[n].vf[cells(o)].iter().all(|&f| f == 0.0));
+    (full && (0..mats.len()).all(|n| n == m || empty(n))).then_some(m)
+}
+
+crate::simd::wide_kernel! {
+    /// The fluxes through a chunk of faces with one massive material alone around them
+    /// ([`alone_chunk`]), as [`fluxes`]' face loop computes them (the same operations, as
+    /// selects): `faces` the volume through the faces below, at and above each face, `pre`
+    /// the pre-sweep volume of the cells below and above it, `rho` and `sie` the material's in
+    /// the cells at offsets -2 .. +1; out the material's volume, mass and energy fluxes and the
+    /// face's total mass flux, the mass Courant number and whether the flux goes up.
+    fn alone_flux_row(
+        faces: [&[f64]; 3],
+        pre: [&[f64]; 2],
+        rho: [&[f64]; 4],
+        sie: [&[f64]; 4],
+        out: [&mut [f64]; 4],
+        sigma_out: &mut [f64],
+        inflow_out: &mut [bool],
+    ) {
+        let len = sigma_out.len();
+        let [below, at, above] = faces.map(|f| &f[..len]);
+        let [pre_lo, pre_hi] = pre.map(|p| &p[..len]);
+        let [r_m2, r_m1, r_0, r_p1] = rho.map(|c| &c[..len]);
+        let [e_m2, e_m1, e_0, e_p1] = sie.map(|c| &c[..len]);
+        let [vol_o, mass_o, energy_o, total_o] = out;
+        let (vol_o, mass_o, energy_o, total_o) = (&mut vol_o[..len], &mut mass_o[..len], &mut energy_o[..len], &mut total_o[..len]);
+        let inflow_out = &mut inflow_out[..len];
+        for t in 0..len {
+            let flux = at[t];
+            let inf = flux > 0.0;
+            // the donor's faces (it is the cell below when the flux goes up)
+            let (lo, hi) = if inf { (below[t], flux) } else { (flux, above[t]) };
+            let out_total = hi.max(0.0) + (-lo).max(0.0);
+            let part = if out_total > 0.0 { (flux.abs() / out_total).min(1.0) } else { 1.0 };
+            let pre_d = if inf { pre_lo[t] } else { pre_hi[t] };
+            let dvm = if inf { 1.0 } else { -1.0 } * flux.abs().min(pre_d * part);
+            let (rd, ru, rn) = if inf { (r_m1[t], r_m2[t], r_0[t]) } else { (r_0[t], r_p1[t], r_m1[t]) };
+            let (ed, eu, en) = if inf { (e_m1[t], e_m2[t], e_0[t]) } else { (e_0[t], e_p1[t], e_m1[t]) };
+            // the donor's fraction is 1: fd * pre = pre, rho * fd * pre = rho * pre
+            let sigma = (dvm.abs() / pre_d).min(1.0);
+            let mflux = dvm * (rd + van_leer_select(rd - ru, rn - rd, sigma));
+            let held = rd * pre_d;
+            let sigma_m = if held > 0.0 { (mflux.abs() / held).min(1.0) } else { 1.0 };
+            let eflux = mflux * (ed + van_leer_select(ed - eu, en - ed, sigma_m));
+            let moving = dvm != 0.0;
+            vol_o[t] = dvm;
+            mass_o[t] = if moving { mflux } else { 0.0 };
+            energy_o[t] = if moving { eflux } else { 0.0 };
+            total_o[t] = 0.0 + if moving { mflux } else { 0.0 };
+            sigma_out[t] = if moving { sigma_m } else { 0.0 };
+            inflow_out[t] = inf;
+        }
+    }
+}
+
 /// [`van_leer`] as selects, with no branch (the same bits): the form the loops compiled for
 /// wide vectors use (`simd`).
 #[inline(always)]
@@ -493,7 +630,52 @@ pub fn update(
             for j in grid.irange(1) {
                 for i0 in cells.clone().step_by(CHUNK) {
                     let len = CHUNK.min(cells.end - i0);
-                    for t in 0..len {
+                    let (c0, lo0) = (grid.c(i0, j, k), grid.n(i0, j, k));
+                    let lone = match void_idx {
+                        Some(v) if multi && carried.is_empty() && !fixed.contains(&true) && shortcuts() => {
+                            alone_cells(&outs, mat_flux, v, c0, lo0, ns, len)
+                        }
+                        _ => None,
+                    };
+                    // one material alone in the chunk's cells and through their faces: what the
+                    // cell loop below gives each cell, in loops over the chunk, unless a cell
+                    // needs its special cases (a flush, an emptied material)
+                    let done = lone.is_some_and(|(m, v)| {
+                        let (o, fl) = (&outs[m], &mat_flux[m]);
+                        // SAFETY (here and below): the cells of row (j, k) belong to this plane's task alone.
+                        let [rho, sie] = [1, 2].map(|q| unsafe { o[q].as_ref().unwrap().slice(c0, len) });
+                        let faces = |x| [window(x, lo0, len), window(x, lo0 + ns, len)];
+                        let sc = &mut chunk.scratch;
+                        alone_update_row(
+                            true,
+                            [window(pre, c0, len), window(post, c0, len)],
+                            [&*rho, &*sie],
+                            [faces(&fl.volume[..]), faces(&fl.mass[..]), faces(&fl.energy[..])],
+                            [&mut sc.rho[..len], &mut sc.sie[..len], &mut sc.vf[..len], &mut sc.void_vf[..len]],
+                            [&mut chunk.mass0[m][..len], &mut chunk.mass[m][..len]],
+                            &mut sc.regular[..len],
+                        );
+                        if !sc.regular[..len].iter().all(|&r| r) {
+                            return false;
+                        }
+                        rho.copy_from_slice(&sc.rho[..len]);
+                        sie.copy_from_slice(&sc.sie[..len]);
+                        unsafe { o[0].as_ref().unwrap().slice(c0, len) }.copy_from_slice(&sc.vf[..len]);
+                        unsafe { outs[v][0].as_ref().unwrap().slice(c0, len) }.copy_from_slice(&sc.void_vf[..len]);
+                        unsafe { mass_o.slice(c0, len) }.copy_from_slice(&chunk.mass[m][..len]);
+                        for (n, o) in outs.iter().enumerate().filter(|&(n, _)| n != m && n != v) {
+                            // the others: zero volume, mass and state
+                            for q in o.iter().flatten() {
+                                unsafe { q.slice(c0, len) }.fill(0.0);
+                            }
+                            chunk.mass0[n][..len].fill(0.0);
+                            chunk.mass[n][..len].fill(0.0);
+                        }
+                        chunk.mass0[v][..len].fill(0.0);
+                        chunk.mass[v][..len].fill(0.0);
+                        true
+                    });
+                    for t in (0..len).filter(|_| !done) {
                         let i = i0 + t;
                         let c = grid.c(i, j, k);
                         let lo = grid.n(i, j, k);
@@ -582,16 +764,24 @@ pub fn update(
                             // drift (the void has no mass, so nothing conserved is touched)
                             let matter: f64 = (0..nmat).filter(|&m| m != v).map(|m| vol[m]).sum();
                             if vol[v] >= 0.0 && matter >= 0.0 {
-                                if matter <= post[c] {
-                                    vol[v] = post[c] - matter;
-                                } else {
-                                    // overfull by round-off or by the void running out: squeeze the
-                                    // materials into the cell (their densities rise, masses stay)
-                                    let s = post[c] / matter;
-                                    for m in (0..nmat).filter(|&m| m != v) {
-                                        vol[m] *= s;
+                                if matter > 0.0 && post[c] - matter < VOID_ROUNDOFF * post[c] {
+                                    // overfull (by round-off or by the void running out), or void
+                                    // left at the round-off of the volume balance: the materials fill
+                                    // the cell (their densities change, masses stay); one material
+                                    // alone takes the whole cell, fraction exactly 1
+                                    let mut present = (0..nmat).filter(|&m| m != v && vol[m] != 0.0);
+                                    match (present.next(), present.next()) {
+                                        (Some(m), None) => vol[m] = post[c],
+                                        _ => {
+                                            let s = post[c] / matter;
+                                            for m in (0..nmat).filter(|&m| m != v) {
+                                                vol[m] *= s;
+                                            }
+                                        }
                                     }
                                     vol[v] = 0.0;
+                                } else {
+                                    vol[v] = post[c] - matter;
                                 }
                             }
                         }
@@ -628,7 +818,6 @@ pub fn update(
                     }
                     // the extra quantities ride with the mass, as the energy does: q_new =
                     // (q m0 + flux in - flux out) / m, a loop over the chunk's contiguous cells
-                    let (c0, lo0) = (grid.c(i0, j, k), grid.n(i0, j, k));
                     for (m, xs) in extra_outs.iter().enumerate() {
                         let (m0, m1) = (&chunk.mass0[m][..len], &chunk.mass[m][..len]);
                         // a material absent from every cell of the chunk after the sweep: each
@@ -666,6 +855,86 @@ crate::simd::wide_kernel! {
     }
 }
 
+/// The massive material alone in every cell of a chunk (cells `c0 ..`, lower dir-faces `lo0
+/// ..`, `len` of them), with the void material `void`: fraction exactly 1 there, every other
+/// material fraction and density exactly 0 and volume and mass fluxes exactly 0 through the
+/// cells' faces. Returns (that material, `void`).
+fn alone_cells(
+    outs: &[[Option<Out>; 3]],
+    mat_flux: &[MaterialFlux],
+    void: usize,
+    c0: usize,
+    lo0: usize,
+    ns: usize,
+    len: usize,
+) -> Option<(usize, usize)> {
+    let m = (0..outs.len()).find(|&m| m != void && outs[m][0].as_ref().unwrap().get(c0) == 1.0)?;
+    let read = |o: &Option<Out>, test: &dyn Fn(f64) -> bool| (c0..c0 + len).all(|c| test(o.as_ref().unwrap().get(c)));
+    let zero = |x: &[f64]| x.iter().all(|&v| v == 0.0);
+    let faces_zero = |x: &[f64]| x.is_empty() || (zero(&x[lo0..lo0 + len]) && zero(&x[lo0 + ns..lo0 + ns + len]));
+    if !read(&outs[m][0], &|f| f == 1.0) {
+        return None;
+    }
+    let others = outs.iter().zip(mat_flux).enumerate().filter(|&(n, _)| n != m).all(|(_, (o, fl))| {
+        read(&o[0], &|f| f == 0.0)
+            && (o[1].is_none() || read(&o[1], &|r| r == 0.0))
+            && faces_zero(&fl.volume)
+            && faces_zero(&fl.mass)
+    });
+    others.then_some((m, void))
+}
+
+crate::simd::wide_kernel! {
+    /// A chunk of cells with one massive material alone ([`alone_cells`]), as [`update`]'s cell
+    /// loop computes it (the same operations, as selects): `cells` the pre- and post-sweep
+    /// volumes, `state` the material's density and specific energy, `faces` its volume, mass
+    /// and energy fluxes through the cells' lower and upper faces; out its new density,
+    /// energy, fraction and the void's fraction, its masses before and after, and per cell
+    /// whether the loop takes no special case there (positive volume and mass, no flush).
+    fn alone_update_row(
+        cells: [&[f64]; 2],
+        state: [&[f64]; 2],
+        faces: [[&[f64]; 2]; 3],
+        out: [&mut [f64]; 4],
+        masses: [&mut [f64]; 2],
+        regular: &mut [bool],
+    ) {
+        let len = regular.len();
+        let [pre, post] = cells.map(|c| &c[..len]);
+        let [rho, sie] = state.map(|c| &c[..len]);
+        let [[vol_lo, vol_hi], [mass_lo, mass_hi], [en_lo, en_hi]] = faces.map(|f| f.map(|x| &x[..len]));
+        let [rho_o, sie_o, vf_o, void_o] = out;
+        let (rho_o, sie_o, vf_o, void_o) = (&mut rho_o[..len], &mut sie_o[..len], &mut vf_o[..len], &mut void_o[..len]);
+        let [mass0_o, mass_o] = masses;
+        let (mass0_o, mass_o) = (&mut mass0_o[..len], &mut mass_o[..len]);
+        for t in 0..len {
+            // the fraction is 1: f_old * pre = pre
+            let pre_m = pre[t];
+            let vol = pre_m + vol_lo[t] - vol_hi[t];
+            let mass0 = rho[t] * pre_m;
+            let mass = mass0 + mass_lo[t] - mass_hi[t];
+            let energy = sie[t] * mass0 + en_lo[t] - en_hi[t];
+            let moved = mass0.abs() + mass_lo[t].abs() + mass_hi[t].abs();
+            let massless = (mass <= 0.0 && vol < crate::materials::VF_DUST * post[t])
+                || (mass > 0.0 && mass < MASS_ROUNDOFF * moved);
+            let flush = vol >= 0.0 && (vol < VF_FLUSH * post[t] || massless);
+            regular[t] = vol > 0.0 && mass > 0.0 && !flush;
+            // the void takes what the material leaves, or nothing at round-off
+            let fill = post[t] - vol < VOID_ROUNDOFF * post[t];
+            let vol = if fill { post[t] } else { vol };
+            let void_vol = if fill { 0.0 } else { post[t] - vol };
+            rho_o[t] = mass / vol;
+            sie_o[t] = energy / mass;
+            let r = vol / post[t];
+            vf_o[t] = if r > 1.0 { 1.0 } else { r };
+            let r = void_vol / post[t];
+            void_o[t] = if r > 1.0 { 1.0 } else { r };
+            mass0_o[t] = mass0;
+            mass_o[t] = mass;
+        }
+    }
+}
+
 /// Whether cell `c` (dir-faces `lo` and `hi`) holds only the void material `void` and only void
 /// crosses its faces this sweep: every other material has fraction, density and volume and mass
 /// fluxes exactly zero there (its energy flux is then zero too). [`update`] then gives each
@@ -694,6 +963,17 @@ fn void_alone(
 struct MassChunk {
     mass0: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
     mass: [[f64; CHUNK]; crate::materials::MAX_MATERIALS],
+    scratch: AloneScratch,
+}
+
+/// A lone material's new state for a chunk of cells, held until every cell is known to take
+/// no special case ([`alone_update_row`]).
+struct AloneScratch {
+    rho: [f64; CHUNK],
+    sie: [f64; CHUNK],
+    vf: [f64; CHUNK],
+    void_vf: [f64; CHUNK],
+    regular: [bool; CHUNK],
 }
 
 thread_local! {
@@ -712,6 +992,13 @@ thread_local! {
         std::cell::RefCell::new(MassChunk {
             mass0: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
             mass: [[0.0; CHUNK]; crate::materials::MAX_MATERIALS],
+            scratch: AloneScratch {
+                rho: [0.0; CHUNK],
+                sie: [0.0; CHUNK],
+                vf: [0.0; CHUNK],
+                void_vf: [0.0; CHUNK],
+                regular: [false; CHUNK],
+            },
         })
     };
 }
@@ -843,6 +1130,38 @@ mod tests {
         }
     }
 
+    /// One sweep of a solid (2 extra quantities) and the void: `fluxes` then `update`, with the
+    /// shortcuts on or off; the outputs start at 7 so that an entry left unwritten shows.
+    /// Returns (face fluxes, total mass flux, materials after, cell masses).
+    fn sweep(
+        shortcuts_on: bool,
+        g: &Grid,
+        dir: usize,
+        groups: &[Vec<usize>],
+        mats: &[MaterialFields],
+        vol_flux: &[f64],
+        pre: &[f64],
+        post: &[f64],
+    ) -> (Vec<MaterialFlux>, Vec<f64>, Vec<MaterialFields>, Vec<f64>) {
+        use std::sync::atomic::Ordering;
+        let nn = g.node_len();
+        SHORTCUTS.store(shortcuts_on, Ordering::Relaxed);
+        let solid = MaterialFlux {
+            volume: vec![7.0; nn],
+            mass: vec![7.0; nn],
+            energy: vec![7.0; nn],
+            extra: vec![vec![7.0; nn]; 2],
+        };
+        let mut fl = vec![solid, MaterialFlux { volume: vec![7.0; nn], ..Default::default() }];
+        let mut mass_flux = vec![7.0; nn];
+        fluxes(g, dir, groups, mats, vol_flux, &[], pre, false, &mut fl, &mut mass_flux);
+        let mut after = mats.to_vec();
+        let mut cell_mass = vec![0.0; g.cell_len()];
+        update(g, dir, &[], &mut after, &fl, pre, post, &mut cell_mass);
+        SHORTCUTS.store(true, Ordering::Relaxed);
+        (fl, mass_flux, after, cell_mass)
+    }
+
     /// The shortcuts for still face rows (no volume through any face of the row), for chunks
     /// through which a material's mass does not move, and for cells holding and passing only
     /// void give what the general remap gives: every cell's fractions, densities, energies,
@@ -852,7 +1171,6 @@ mod tests {
     /// outflow and inflow faces next to the void, swept along each axis.
     #[test]
     fn shortcuts_equal_the_general_remap() {
-        use std::sync::atomic::Ordering;
         let (x, y, z) = (
             Axis::uniform(0.0, 6.0, 6).unwrap(),
             Axis::uniform(0.0, 3.0, 3).unwrap(),
@@ -916,20 +1234,7 @@ mod tests {
                 }
             }
             let run = |on: bool| {
-                SHORTCUTS.store(on, Ordering::Relaxed);
-                let mut mats = mats.clone();
-                let flux = |extra: usize| MaterialFlux {
-                    volume: vec![7.0; nn],
-                    mass: vec![7.0; nn],
-                    energy: vec![7.0; nn],
-                    extra: vec![vec![7.0; nn]; extra],
-                };
-                let mut fl = vec![flux(2), MaterialFlux { volume: vec![7.0; nn], ..Default::default() }];
-                let mut mass_flux = vec![7.0; nn];
-                fluxes(&g, dir, &groups, &mats, &vol_flux, &[], &pre, false, &mut fl, &mut mass_flux);
-                let mut cell_mass = vec![0.0; nc];
-                update(&g, dir, &[], &mut mats, &fl, &pre, &post, &mut cell_mass);
-                SHORTCUTS.store(true, Ordering::Relaxed);
+                let (fl, mass_flux, mats, cell_mass) = sweep(on, &g, dir, &groups, &mats, &vol_flux, &pre, &post);
                 (mats, fl, mass_flux, cell_mass)
             };
             let (general, quick) = (run(false), run(true));
@@ -980,17 +1285,184 @@ mod tests {
         }
     }
 
+    /// The chunk paths for one material alone ([`alone_flux_row`] for faces, [`alone_update_row`]
+    /// for cells) give the face and cell loops' results bit for bit: the fluxes (volume, mass
+    /// and energy of both materials, the total mass flux; the extra quantities' to the sign of a
+    /// zero, as the other shortcuts) and every cell's fractions, densities, energies, extra
+    /// quantities and mass. A solid block (fraction 1 everywhere, one cell mixed, whose row and
+    /// neighbours take the loops), pseudo-random densities, energies, stresses, pre-sweep
+    /// volumes and face volumes of both signs, exact zeros and a -0 among them, swept along
+    /// each axis.
+    #[test]
+    fn alone_chunks_give_the_loops_bits() {
+        // unit cells, 7 x 3 x 4
+        let axis = |n: usize| Axis::uniform(0.0, n as f64, n).unwrap();
+        let g = Grid::new([&axis(7), &axis(3), &axis(4)]);
+        let (nc, nn) = (g.cell_len(), g.node_len());
+        let hash = |n: usize, s: u64| {
+            let mut h = (n as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ s;
+            h ^= h >> 29;
+            h = h.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            (h >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mixed = g.c(GHOST + 4, GHOST + 1, GHOST + 1);
+        let mut solid = MaterialFields {
+            vf: vec![1.0; nc],
+            density: (0..nc).map(|c| 2000.0 + 500.0 * hash(c, 1)).collect(),
+            sie: (0..nc).map(|c| 1e3 * hash(c, 2)).collect(),
+            extra: vec![(0..nc).map(|c| 1e7 * (hash(c, 3) - 0.5)).collect(), (0..nc).map(|c| hash(c, 4)).collect()],
+            ..Default::default()
+        };
+        let mut void = MaterialFields { vf: vec![0.0; nc], ..Default::default() };
+        solid.vf[mixed] = 0.7;
+        void.vf[mixed] = 0.3;
+        let mats = vec![solid, void];
+        let groups = vec![vec![0], vec![1]];
+        let v = g.volume(GHOST, GHOST, GHOST);
+        let pre: Vec<f64> = (0..nc).map(|c| v * (0.9 + 0.2 * hash(c, 5))).collect();
+        for dir in 0..3 {
+            let vol_flux: Vec<f64> = (0..nn)
+                .map(|f| match f % 11 {
+                    0 => 0.0,
+                    1 => -0.0,
+                    _ => 0.3 * v * (hash(f, 6 + dir as u64) - 0.5),
+                })
+                .collect();
+            // the post-sweep volumes as `volumes` gives them
+            let ns = g.nstride()[dir];
+            let post: Vec<f64> = (0..nc)
+                .map(|c| {
+                    let [i, j, k] = [c % g.cdim()[0], c / g.cdim()[0] % g.cdim()[1], c / (g.cdim()[0] * g.cdim()[1])];
+                    let n = g.n(i, j, k);
+                    if n + ns < nn { pre[c] - (vol_flux[n + ns] - vol_flux[n]) } else { pre[c] }
+                })
+                .collect();
+            let run = |on: bool| sweep(on, &g, dir, &groups, &mats, &vol_flux, &pre, &post);
+            let (general, quick) = (run(false), run(true));
+            let bits = |a: &[f64], c: usize| if a.is_empty() { 0 } else { a[c].to_bits() };
+            for k in g.irange(2) {
+                for j in g.irange(1) {
+                    for i in g.irange(0) {
+                        let c = g.c(i, j, k);
+                        assert_eq!(
+                            general.3[c].to_bits(),
+                            quick.3[c].to_bits(),
+                            "mass of cell {i} {j} {k}, sweep {dir}"
+                        );
+                        for (a, b) in general.2.iter().zip(&quick.2) {
+                            for (p, q) in [&a.vf, &a.density, &a.sie]
+                                .into_iter()
+                                .chain(&a.extra)
+                                .zip([&b.vf, &b.density, &b.sie].into_iter().chain(&b.extra))
+                            {
+                                assert_eq!(
+                                    bits(p, c),
+                                    bits(q, c),
+                                    "{} vs {} in cell {i} {j} {k}, sweep {dir}",
+                                    p[c],
+                                    q[c]
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+            let hi = |ax: usize| g.irange(ax).end + usize::from(ax == dir);
+            let cs = g.cstride()[dir];
+            let (mut alone_rows, mut loop_rows) = (0, 0);
+            for k in GHOST..hi(2) {
+                for j in GHOST..hi(1) {
+                    let len = hi(0) - GHOST;
+                    match alone_chunk(&mats, g.c(GHOST, j, k), cs, len) {
+                        Some(_) => alone_rows += 1,
+                        None => loop_rows += 1,
+                    }
+                    for i in GHOST..hi(0) {
+                        let f = g.n(i, j, k);
+                        let at = format!("face {i} {j} {k}, sweep {dir}");
+                        assert_eq!(general.1[f].to_bits(), quick.1[f].to_bits(), "mass flux at {at}");
+                        for (a, b) in general.0.iter().zip(&quick.0) {
+                            for (p, q) in
+                                [&a.volume, &a.mass, &a.energy].into_iter().zip([&b.volume, &b.mass, &b.energy])
+                            {
+                                if !p.is_empty() {
+                                    assert_eq!(p[f].to_bits(), q[f].to_bits(), "{} vs {} at {at}", p[f], q[f]);
+                                }
+                            }
+                            for (p, q) in a.extra.iter().zip(&b.extra) {
+                                assert_eq!(p[f], q[f], "extra flux at {at}");
+                            }
+                        }
+                    }
+                }
+            }
+            assert!(alone_rows > 5 && loop_rows > 0, "sweep {dir}: {alone_rows} rows alone, {loop_rows} not");
+        }
+    }
+
+    /// A grid of one unit cell: (grid, the cell, its lower and upper x-faces, its volume).
+    fn one_cell() -> (Grid, usize, usize, usize, f64) {
+        let ax = Axis::uniform(0.0, 1.0, 1).unwrap();
+        let g = Grid::new([&ax, &ax, &ax]);
+        let c = g.c(GHOST, GHOST, GHOST);
+        let (lo, hi) = (g.n(GHOST, GHOST, GHOST), g.n(GHOST + 1, GHOST, GHOST));
+        let v = g.volume(GHOST, GHOST, GHOST);
+        (g, c, lo, hi, v)
+    }
+
+    /// A material alone in a cell stays alone: where the volume balance of a sweep leaves void
+    /// at its round-off (the material's pre-sweep volume plus its face volumes against the
+    /// cell's post-sweep volume, summed in different orders), the material takes the whole
+    /// cell, fraction exactly 1 and void exactly 0, with its mass unchanged; a real void
+    /// (1e-6 of the cell) stays.
+    #[test]
+    fn void_round_off_is_given_to_the_material() {
+        let (g, c, lo, hi, v) = one_cell();
+        let (nc, nn) = (g.cell_len(), g.node_len());
+        // face volumes whose two sums differ in the last bit, (v + a) - b < v - (b - a): the
+        // material's volume falls one ulp short of the cell's
+        let (a, b) = (0.2 * v, 0.3 * v);
+        let post_vol = v - (b - a);
+        assert!((v + a) - b < post_vol, "the two orders round alike for these values");
+        for (real_void, vf_solid) in [(0.0, 1.0), (1e-6, 1.0 - 1e-6)] {
+            let mut solid =
+                MaterialFields { vf: vec![0.0; nc], density: vec![0.0; nc], sie: vec![0.0; nc], ..Default::default() };
+            let mut void = MaterialFields { vf: vec![0.0; nc], ..Default::default() };
+            solid.vf[c] = vf_solid;
+            solid.density[c] = 2000.0;
+            void.vf[c] = real_void;
+            let mut fs =
+                MaterialFlux { volume: vec![0.0; nn], mass: vec![0.0; nn], energy: vec![0.0; nn], extra: vec![] };
+            fs.volume[lo] = a;
+            fs.volume[hi] = b;
+            fs.mass[lo] = 2000.0 * a;
+            fs.mass[hi] = 2000.0 * b;
+            let fv = MaterialFlux { volume: vec![0.0; nn], ..Default::default() };
+            let mut mats = vec![solid, void];
+            let (pre, post) = (vec![v; nc], vec![post_vol; nc]);
+            let mut cell_mass = vec![0.0; nc];
+            update(&g, 0, &[], &mut mats, &[fs, fv], &pre, &post, &mut cell_mass);
+            let mass = 2000.0 * vf_solid * v + 2000.0 * a - 2000.0 * b;
+            assert_eq!(cell_mass[c], mass);
+            if real_void == 0.0 {
+                assert_eq!((mats[0].vf[c], mats[1].vf[c]), (1.0, 0.0));
+            } else {
+                assert!(
+                    (mats[1].vf[c] * post_vol - real_void * v).abs() < 1e-9 * real_void * v,
+                    "void {}",
+                    mats[1].vf[c]
+                );
+            }
+        }
+    }
+
     /// A material that leaves a cell through one face except for a mass at the round-off of
     /// that balance is flushed to the void (no density, energy or history made of noise), and
     /// one that keeps a real share stays.
     #[test]
     fn round_off_residue_is_flushed_and_real_residue_kept() {
-        let ax = Axis::uniform(0.0, 1.0, 1).unwrap();
-        let g = Grid::new([&ax, &ax, &ax]);
+        let (g, c, lo, hi, v) = one_cell();
         let (nc, nn) = (g.cell_len(), g.node_len());
-        let c = g.c(GHOST, GHOST, GHOST);
-        let (lo, hi) = (g.n(GHOST, GHOST, GHOST), g.n(GHOST + 1, GHOST, GHOST));
-        let v = g.volume(GHOST, GHOST, GHOST);
         for (left, flushed) in [(1e-10, true), (1e-6, false)] {
             let mut solid =
                 MaterialFields { vf: vec![0.0; nc], density: vec![0.0; nc], sie: vec![0.0; nc], ..Default::default() };
