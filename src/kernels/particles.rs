@@ -184,6 +184,8 @@ pub struct Rebar {
     pub node_momentum_change: [Vec<f64>; 3],
     /// The nodes `move_momentum` touched (work list, reused every step).
     pub touched: Vec<usize>,
+    /// Each particle's new state from `update` before it is written back (work array).
+    pub steps: Vec<ParticleStep>,
     /// Particle-carried volume crossing each face of the sweep's direction (work array, one
     /// entry per node index: `face_flux`), m^3.
     pub face_flux: Vec<f64>,
@@ -225,6 +227,7 @@ impl Rebar {
             node_mass_change: vec![0.0; n],
             node_momentum_change: std::array::from_fn(|_| vec![0.0; n]),
             touched: Vec::new(),
+            steps: Vec::new(),
             face_flux: vec![0.0; n],
             exclusion_work: 0.0,
             max_displacement: 0.0,
@@ -296,7 +299,12 @@ fn node_ranges(cells: &[std::ops::Range<usize>; 3]) -> [std::ops::Range<usize>; 
 /// the cells, density, energy, pressure and deviatoric stress updated, centres moved. `q` is
 /// the cells' artificial viscosity per face direction. Particles whose centre is outside
 /// `owned` (this box's interior faces, m) are left to their owner. Fails on a state that is not
-/// finite or a volume that inverts, naming the particle, its bar and the field.
+/// finite or a volume that inverts, naming the particle, its bar and the field (the lowest
+/// such particle index; no particle is then changed).
+///
+/// Each particle's step reads only its own state and the cells, so the steps run in parallel
+/// in fixed chunks of particles into `rebar.steps` and are written back after: the same bits
+/// for any thread count.
 pub fn update(
     grid: &Grid,
     dt: f64,
@@ -311,121 +319,183 @@ pub fn update(
     owned: &[[f64; 2]; 3],
     rebar: &mut Rebar,
 ) -> Result<()> {
-    let cells = cell_ranges(grid);
-    let nodes = node_ranges(&cells);
+    use rayon::prelude::*;
     let lim = rebar.limits;
-    let before_density = &rebar.density_before;
-    let p = &mut rebar.particles;
+    let Rebar { particles: p, before, density_before, steps, .. } = rebar;
     for d in 0..3 {
-        rebar.before[d].copy_from_slice(&p.position[d]);
+        before[d].copy_from_slice(&p.position[d]);
     }
-    for n in 0..p.len() {
-        let x = p.centre(n);
-        if !owns(x, owned, &lim) {
-            continue;
-        }
-        // the cells' velocity at the particle (node control volumes) at both ends of the step
-        let u =
-            average::<6>(grid, &nodes, p, n, true, |c| [v0[0][c], v0[1][c], v0[2][c], v1[0][c], v1[1][c], v1[2][c]]);
-        let stride = grid.cstride();
-        let m = p.material[n];
-        let (rho, e) = (p.density[n], p.sie[n]);
-        let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
-        // One pass over the overlapped cells: the time-centred gradient (volume change, work),
-        // the viscosity, the end-of-step gradient (the stress rate; see `strength::update`:
-        // the symplectic pair is neutrally stable) and the cell's volume ratio. The volume
-        // change: where a cell holds the bar with another material and void (a crack opening
-        // next to the bar) or the projectile, the rebar's own density change in the cells'
-        // Lagrangian phase (`pdv`: the projectile's room is rigid, and after the corrector the
-        // solids in cells with void relax against it), so the bar is not stretched with the
-        // opening concrete or the flow around the nose; elsewhere (the bar alone, the bar with
-        // void around it, the bar in intact concrete: all move with the same node velocities)
-        // the divergence of the cells' velocity at the particle.
-        let gq = average::<22>(grid, &cells, p, n, false, |c| {
-            let k = c / stride[2];
-            let j = (c % stride[2]) / stride[1];
-            let i = c % stride[1];
-            let (g, h) = gradients(grid, v0, v1, i, j, k);
-            let occ = occupied.get(c).copied().unwrap_or(0.0);
-            let crack = rho_then[c] > 0.0
-                && rho_now[c] > 0.0
-                && (occ > 0.0
-                    || (mats.iter().any(|x| x.is_void() && x.vf[c] > 0.0)
-                        && mats.iter().any(|x| !x.is_void() && !x.carried && x.vf[c] > 0.0)));
-            let ratio = if crack { rho_then[c] / rho_now[c] } else { 1.0 + dt * (g[0][0] + g[1][1] + g[2][2]) };
-            [
-                g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c],
-                q[2][c], h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2], ratio,
-            ]
-        });
-        let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
-        let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
-        let dilation = gq[21];
-        let fail = |field: &str, v: f64| {
-            CelError::new(
-                Status::ErrUnstable,
-                format!(
-                    "unstable at cycle {cycle}: rebar particle {n} (bar {}) at ({:.4e}, {:.4e}, {:.4e}) m: field '{field}' = {v:e}",
-                    p.bar[n], x[0], x[1], x[2]
-                ),
-            )
-        };
-        if !(dilation > 0.0) {
-            return Err(fail("volume ratio", dilation));
-        }
-        let floor = tension_limit(&strengths[m]);
-        let mut rho1 = rho / dilation;
-        // spall: an expansion that would take the steel below its tension limit opens void
-        // around it instead (the fill gives the room to the void); the steel keeps its density
-        if rho1 < rho && crate::materials::eos(&models[m], rho1, e, (0.0, 0.0)).0 < floor {
-            rho1 = rho;
-        }
-        let dvs = 1.0 / rho1 - 1.0 / rho;
-        let s: [f64; 6] = std::array::from_fn(|c| p.stress[c][n]);
-        let full = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
-        let mut dev = 0.0;
-        for a in 0..3 {
-            for b in 0..3 {
-                dev += full[a][b] * g[a][b];
+    steps.resize(p.len(), ParticleStep::default());
+    let cells = Cells { grid, dt, cycle, models, strengths, v0, v1, q, mats, occupied, density_before };
+    let particles = &*p;
+    let failed = steps
+        .par_chunks_mut(PARTICLE_CHUNK)
+        .enumerate()
+        .filter_map(|(chunk, out)| {
+            for (t, step) in out.iter_mut().enumerate() {
+                let n = chunk * PARTICLE_CHUNK + t;
+                let x = particles.centre(n);
+                step.owned = owns(x, owned, &lim);
+                if step.owned {
+                    match particle_step(&cells, particles, n, &lim) {
+                        Ok(s) => *step = s,
+                        Err(e) => return Some((n, e)),
+                    }
+                }
             }
+            None
+        })
+        .min_by_key(|(n, _)| *n);
+    if let Some((_, e)) = failed {
+        return Err(e);
+    }
+    for (n, s) in steps.iter().enumerate().filter(|(_, s)| s.owned) {
+        for (c, v) in s.stress.iter().enumerate() {
+            p.stress[c][n] = *v;
         }
-        // viscous work per unit mass: each face direction's q on its normal strain
-        let wq = dt * (gq[9] * g[0][0] + gq[10] * g[1][1] + gq[11] * g[2][2]) / rho;
-        let dev = dt * dev / rho;
-        let hist = (0.0, 0.0);
-        let p0 = crate::materials::eos(&models[m], rho, e, hist).0.max(floor);
-        let e_pred = e - p0 * dvs - wq + dev;
-        let p1 = crate::materials::eos(&models[m], rho1, e_pred, hist).0.max(floor);
-        let e1 = e - 0.5 * (p0 + p1) * dvs - wq + dev;
-        let shear = strengths[m].shear_modulus();
-        if shear > 0.0 {
-            let (trial, rate) = trial_stress(s, &g_end, dt, shear);
-            let ep = p.plastic_strain[n];
-            let (t, dep) = radial_return(trial, strengths[m].yield_stress(ep, rate, e1), shear);
-            for (c, v) in t.iter().enumerate() {
-                p.stress[c][n] = *v;
-            }
-            p.plastic_strain[n] = ep + dep;
-        }
-        p.density[n] = rho1;
-        p.sie[n] = e1;
+        p.plastic_strain[n] = s.plastic_strain;
+        p.density[n] = s.density;
+        p.sie[n] = s.sie;
         for d in 0..3 {
-            p.velocity[d][n] = u[3 + d];
-            let half = 0.5 * p.size[d][n];
-            let to = x[d] + dt * 0.5 * (u[d] + u[3 + d]);
-            p.position[d][n] = to.clamp(lim[d][0] + half, lim[d][1] - half);
-        }
-        for (field, v) in [
-            ("density", rho1),
-            ("specific_internal_energy", e1),
-            ("position", p.position[0][n] + p.position[1][n] + p.position[2][n]),
-        ] {
-            if !v.is_finite() {
-                return Err(fail(field, v));
-            }
+            p.velocity[d][n] = s.velocity[d];
+            p.position[d][n] = s.position[d];
         }
     }
     Ok(())
+}
+
+/// Particles per parallel task of [`update`].
+const PARTICLE_CHUNK: usize = 256;
+
+/// A particle's state after its Lagrangian step ([`update`]'s work array, `Rebar::steps`).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ParticleStep {
+    /// The particle is this box's (its centre inside the box): the rest is its new state.
+    owned: bool,
+    stress: [f64; 6],
+    plastic_strain: f64,
+    density: f64,
+    sie: f64,
+    velocity: [f64; 3],
+    position: [f64; 3],
+}
+
+/// What a particle's step reads of the cells and the models.
+struct Cells<'a> {
+    grid: &'a Grid,
+    dt: f64,
+    cycle: u64,
+    models: &'a [Model],
+    strengths: &'a [Strength],
+    v0: &'a [Vec<f64>; 3],
+    v1: &'a [Vec<f64>; 3],
+    q: &'a [Vec<f64>; 3],
+    mats: &'a [MaterialFields],
+    occupied: &'a [f64],
+    density_before: &'a [Vec<f64>],
+}
+
+/// The step of particle `n` (owned by this box) from its start-of-step state and the cells.
+fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) -> Result<ParticleStep> {
+    let Cells { grid, dt, cycle, models, strengths, v0, v1, q, mats, occupied, density_before: before_density } =
+        *cells;
+    let ranges = cell_ranges(grid);
+    let (cells, nodes) = (&ranges, &node_ranges(&ranges));
+    let x = p.centre(n);
+    // the cells' velocity at the particle (node control volumes) at both ends of the step
+    let u = average::<6>(grid, nodes, p, n, true, |c| [v0[0][c], v0[1][c], v0[2][c], v1[0][c], v1[1][c], v1[2][c]]);
+    let stride = grid.cstride();
+    let m = p.material[n];
+    let (rho, e) = (p.density[n], p.sie[n]);
+    let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
+    // One pass over the overlapped cells: the time-centred gradient (volume change, work),
+    // the viscosity, the end-of-step gradient (the stress rate; see `strength::update`:
+    // the symplectic pair is neutrally stable) and the cell's volume ratio. The volume
+    // change: where a cell holds the bar with another material and void (a crack opening
+    // next to the bar) or the projectile, the rebar's own density change in the cells'
+    // Lagrangian phase (`pdv`: the projectile's room is rigid, and after the corrector the
+    // solids in cells with void relax against it), so the bar is not stretched with the
+    // opening concrete or the flow around the nose; elsewhere (the bar alone, the bar with
+    // void around it, the bar in intact concrete: all move with the same node velocities)
+    // the divergence of the cells' velocity at the particle.
+    let gq = average::<22>(grid, cells, p, n, false, |c| {
+        let k = c / stride[2];
+        let j = (c % stride[2]) / stride[1];
+        let i = c % stride[1];
+        let (g, h) = gradients(grid, v0, v1, i, j, k);
+        let occ = occupied.get(c).copied().unwrap_or(0.0);
+        let crack = rho_then[c] > 0.0
+            && rho_now[c] > 0.0
+            && (occ > 0.0
+                || (mats.iter().any(|x| x.is_void() && x.vf[c] > 0.0)
+                    && mats.iter().any(|x| !x.is_void() && !x.carried && x.vf[c] > 0.0)));
+        let ratio = if crack { rho_then[c] / rho_now[c] } else { 1.0 + dt * (g[0][0] + g[1][1] + g[2][2]) };
+        [
+            g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c], q[2][c],
+            h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2], ratio,
+        ]
+    });
+    let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
+    let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
+    let dilation = gq[21];
+    let fail = |field: &str, v: f64| {
+        CelError::new(
+            Status::ErrUnstable,
+            format!(
+                "unstable at cycle {cycle}: rebar particle {n} (bar {}) at ({:.4e}, {:.4e}, {:.4e}) m: field '{field}' = {v:e}",
+                p.bar[n], x[0], x[1], x[2]
+            ),
+        )
+    };
+    if !(dilation > 0.0) {
+        return Err(fail("volume ratio", dilation));
+    }
+    let floor = tension_limit(&strengths[m]);
+    let mut rho1 = rho / dilation;
+    // spall: an expansion that would take the steel below its tension limit opens void
+    // around it instead (the fill gives the room to the void); the steel keeps its density
+    if rho1 < rho && crate::materials::eos(&models[m], rho1, e, (0.0, 0.0)).0 < floor {
+        rho1 = rho;
+    }
+    let dvs = 1.0 / rho1 - 1.0 / rho;
+    let s: [f64; 6] = std::array::from_fn(|c| p.stress[c][n]);
+    let full = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
+    let mut dev = 0.0;
+    for a in 0..3 {
+        for b in 0..3 {
+            dev += full[a][b] * g[a][b];
+        }
+    }
+    // viscous work per unit mass: each face direction's q on its normal strain
+    let wq = dt * (gq[9] * g[0][0] + gq[10] * g[1][1] + gq[11] * g[2][2]) / rho;
+    let dev = dt * dev / rho;
+    let hist = (0.0, 0.0);
+    let p0 = crate::materials::eos(&models[m], rho, e, hist).0.max(floor);
+    let e_pred = e - p0 * dvs - wq + dev;
+    let p1 = crate::materials::eos(&models[m], rho1, e_pred, hist).0.max(floor);
+    let e1 = e - 0.5 * (p0 + p1) * dvs - wq + dev;
+    let (mut stress, mut plastic_strain) = (s, p.plastic_strain[n]);
+    let shear = strengths[m].shear_modulus();
+    if shear > 0.0 {
+        let (trial, rate) = trial_stress(s, &g_end, dt, shear);
+        let ep = p.plastic_strain[n];
+        let (t, dep) = radial_return(trial, strengths[m].yield_stress(ep, rate, e1), shear);
+        (stress, plastic_strain) = (t, ep + dep);
+    }
+    let velocity = [u[3], u[4], u[5]];
+    let position: [f64; 3] = std::array::from_fn(|d| {
+        let half = 0.5 * p.size[d][n];
+        let to = x[d] + dt * 0.5 * (u[d] + u[3 + d]);
+        to.clamp(lim[d][0] + half, lim[d][1] - half)
+    });
+    for (field, v) in
+        [("density", rho1), ("specific_internal_energy", e1), ("position", position[0] + position[1] + position[2])]
+    {
+        if !v.is_finite() {
+            return Err(fail(field, v));
+        }
+    }
+    Ok(ParticleStep { owned: true, stress, plastic_strain, density: rho1, sie: e1, velocity, position })
 }
 
 /// The particle-carried volume that crosses each `dir`-face of the box in this sweep (m^3,
@@ -668,11 +738,19 @@ pub fn move_momentum(
             wn[d] = node_weights(nodes, r, new[d], dl[d], c);
         }
         let m = p.mass[n];
+        // per axis, the nodes with a weight at either place (elsewhere both weights are 0, so
+        // dw is 0 and the loop below skips the node: the same sums in the same order)
+        let span: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| {
+            let used = |a: &usize| wo[d][*a] != 0.0 || wn[d][*a] != 0.0;
+            let lo = (0..5).find(used).unwrap_or(0);
+            let hi = (0..5).rev().find(used).map_or(0, |h| h + 1);
+            lo..hi.max(lo)
+        });
         let (mut out_m, mut in_w, mut out_p) = (0.0, 0.0, [0.0; 3]);
         for pass in 0..2 {
-            for c in 0..5 {
-                for b in 0..5 {
-                    for a in 0..5 {
+            for c in span[2].clone() {
+                for b in span[1].clone() {
+                    for a in span[0].clone() {
                         let w_old = wo[0][a] * wo[1][b] * wo[2][c];
                         let w_new = wn[0][a] * wn[1][b] * wn[2][c];
                         let dw = w_new - w_old;
