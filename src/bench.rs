@@ -275,12 +275,14 @@ fn summarise(case: &Case, runs: &[Run], threads: usize, triad_bw: f64) -> CaseRe
     }
 }
 
-/// Runs the benchmark: every case with `threads` threads (median of 3 repeats, run in rounds
+/// Runs the benchmark: every case with `threads` threads (median of 5 repeats, run in rounds
 /// over the cases; 1 in quick mode); `progress` is told each case's name and round before it
-/// runs.
+/// runs. Five, not three, since 2026-12-22: the 2-thread `concrete` repeats (3 s each on a
+/// shared machine) spread by 30%, and a median of three could not tell 34% of the gas rate
+/// from 37% (docs/PERFORMANCE.md).
 pub fn run(quick: bool, threads: usize, mut progress: impl FnMut(&str)) -> Result<Report> {
     let threads = threads.max(1);
-    let repeats = if quick { 1 } else { 3 };
+    let repeats = if quick { 1 } else { 5 };
     progress("triad");
     let triad_elements = if quick { 1 << 20 } else { 1 << 25 };
     let triad_bw = triad(triad_elements, threads, if quick { 3 } else { 10 });
