@@ -272,8 +272,6 @@ pub fn fluxes(
                         let f0 = grid.n(i0, j, k);
                         let (cs, c0) = (cs as usize, grid.c(i0, j, k));
                         let mf = &mats[m];
-                        let start = c0 - 2 * cs;
-                        let cells = |x| std::array::from_fn(|o| window(x, start + o * cs, len));
                         let faces = [f0 - ns_dir, f0, f0 + ns_dir].map(|f| &vol_flux[f..f + len]);
                         let [vol_o, mass_o_m, energy_o] =
                             outs[m].each_ref().map(|o| unsafe { o.as_ref().unwrap().slice(f0, len) });
@@ -282,9 +280,9 @@ pub fn fluxes(
                         alone_flux_row(
                             true,
                             faces,
-                            [window(pre, start + cs, len), window(pre, start + 2 * cs, len)],
-                            cells(&mf.density),
-                            cells(&mf.sie),
+                            [window(pre, c0 - cs, len), window(pre, c0, len)],
+                            stencil(&mf.density, c0, cs, len),
+                            stencil(&mf.sie, c0, cs, len),
                             [vol_o, mass_o_m, energy_o, total],
                             &mut chunk.sigma[m][..len],
                             &mut chunk.inflow[..len],
@@ -430,9 +428,7 @@ pub fn fluxes(
                                 o.fill(0.0);
                                 continue;
                             }
-                            let at = |offset: usize| &x[c0 + offset - 2 * cs..c0 + offset - 2 * cs + len];
-                            let cells = [at(0), at(cs), at(2 * cs), at(3 * cs)];
-                            extra_flux_row(true, o, cells, inflow, limited, sigma, mflux);
+                            extra_flux_row(true, o, stencil(x, c0, cs, len), inflow, limited, sigma, mflux);
                         }
                     }
                 }
@@ -445,6 +441,13 @@ pub fn fluxes(
 #[inline(always)]
 fn window(x: &[f64], start: usize, len: usize) -> &[f64] {
     &x[start..start + len]
+}
+
+/// A cell quantity `x` at offsets -2, -1, 0 and +1 (cell stride `cs` along the sweep) from the
+/// upper cells `c0 ..` of a chunk of `len` faces.
+#[inline(always)]
+fn stencil(x: &[f64], c0: usize, cs: usize, len: usize) -> [&[f64]; 4] {
+    std::array::from_fn(|o| window(x, c0 + o * cs - 2 * cs, len))
 }
 
 /// The material that fills every cell the faces of a chunk can draw on alone, if there is one

@@ -118,9 +118,9 @@ fn parts(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
 }
 
 /// Hourglass part P u of a velocity component at the 8 corners of cell (i, j, k), corner
-/// a = di + 2 dj + 4 dk.
-#[inline(always)]
-pub fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
+/// a = di + 2 dj + 4 dk (the tests' reference; the kernels use 8 P u, [`parts`]).
+#[cfg(test)]
+fn residual(grid: &Grid, vel: &[f64], i: usize, j: usize, k: usize) -> [f64; 8] {
     parts(grid, vel, i, j, k).map(|p| 0.125 * p)
 }
 

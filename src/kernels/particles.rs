@@ -326,7 +326,22 @@ pub fn update(
         before[d].copy_from_slice(&p.position[d]);
     }
     steps.resize(p.len(), ParticleStep::default());
-    let cells = Cells { grid, dt, cycle, models, strengths, v0, v1, q, mats, occupied, density_before };
+    let ranges = cell_ranges(grid);
+    let cells = Cells {
+        grid,
+        nodes: node_ranges(&ranges),
+        cells: ranges,
+        dt,
+        cycle,
+        models,
+        strengths,
+        v0,
+        v1,
+        q,
+        mats,
+        occupied,
+        density_before,
+    };
     let particles = &*p;
     let failed = steps
         .par_chunks_mut(PARTICLE_CHUNK)
@@ -383,6 +398,9 @@ pub struct ParticleStep {
 /// What a particle's step reads of the cells and the models.
 struct Cells<'a> {
     grid: &'a Grid,
+    /// The cell and node index ranges a particle may touch (`cell_ranges`, `node_ranges`).
+    cells: [std::ops::Range<usize>; 3],
+    nodes: [std::ops::Range<usize>; 3],
     dt: f64,
     cycle: u64,
     models: &'a [Model],
@@ -397,10 +415,21 @@ struct Cells<'a> {
 
 /// The step of particle `n` (owned by this box) from its start-of-step state and the cells.
 fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) -> Result<ParticleStep> {
-    let Cells { grid, dt, cycle, models, strengths, v0, v1, q, mats, occupied, density_before: before_density } =
-        *cells;
-    let ranges = cell_ranges(grid);
-    let (cells, nodes) = (&ranges, &node_ranges(&ranges));
+    let Cells {
+        grid,
+        ref cells,
+        ref nodes,
+        dt,
+        cycle,
+        models,
+        strengths,
+        v0,
+        v1,
+        q,
+        mats,
+        occupied,
+        density_before: before_density,
+    } = *cells;
     let x = p.centre(n);
     // the cells' velocity at the particle (node control volumes) at both ends of the step
     let u = average::<6>(grid, nodes, p, n, true, |c| [v0[0][c], v0[1][c], v0[2][c], v1[0][c], v1[1][c], v1[2][c]]);
