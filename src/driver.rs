@@ -701,8 +701,15 @@ impl Solver {
     /// The rebar particles' Lagrangian step (`kernels::particles::update`), after the cells'.
     fn move_particles(&mut self, dt: f64) -> Result<()> {
         // the particles near a box face read the Lagrangian-phase fractions and densities of
-        // the neighbour's cells in the ghost layers
+        // the neighbour's cells in the ghost layers, and the energy the neighbour's Lagrangian
+        // phase gave the carried materials there (their heating)
         self.exchange_masses();
+        if self.edges.decomposed() {
+            let (g, edges) = (&self.grid, &self.edges);
+            for mf in self.fields.mats.iter_mut().filter(|m| m.carried) {
+                halo::exchange(g, &mut mf.sie, CELL, edges);
+            }
+        }
         let owned = self.owned_faces();
         let (g, f) = (&self.grid, &self.fields);
         let occ = self.projectile.as_ref().map_or(&[][..], |p| &p.fraction[..]);
@@ -715,7 +722,6 @@ impl Solver {
             &self.strengths,
             &f.velocity0,
             &f.velocity1,
-            &f.viscosity,
             &f.mats,
             occ,
             &owned,
@@ -861,6 +867,12 @@ impl Solver {
         let f = &mut self.fields;
         let rebar = self.rebar.as_mut().unwrap();
         particles::move_momentum(g, &edges.bc, rebar, &f.mats, &mut f.velocity1);
+        // the nodes' mixing losses, complete where a box owns the node, to every box whose
+        // particles reach it; then the particles take them as heat before they are deposited
+        if edges.decomposed() {
+            halo::exchange(g, &mut rebar.node_mixing_loss, NODE, edges);
+        }
+        particles::mixing_heat(g, rebar);
         particles::deposit(g, rebar, &mut f.mats);
         let mut work = [particles::fill_remainder(g, &rebar.fixed, rebar.void, &self.models, &mut f.mats, false)];
         edges.comm.sum_exact(&mut work);

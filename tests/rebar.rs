@@ -210,3 +210,62 @@ fn projectile_strikes_bar_without_embedding() {
     // the nose (at 500 m/s, slowing) moves about 35 mm past the bar's first contact by 0.26 ms
     assert!(rb.max_displacement > 0.01, "the bar must be pushed (displacement {} m)", rb.max_displacement);
 }
+
+/// The Taylor bar's length (steel fraction summed along the axis column) and foot diameter
+/// (twice the fraction summed along x in the first cell layer), m: the measure of
+/// tests/solids.rs `taylor`.
+fn taylor_shape(sim: &Simulation) -> (f64, f64) {
+    let g = &sim.running("t").unwrap().grid;
+    let [nx, ny, nz] = g.cells;
+    let vf = field(sim, "volume_fraction/steel");
+    let len: f64 = (0..nz).map(|k| vf[nx * ny * k] * g.width[2][k + 2]).sum();
+    let foot: f64 = 2.0 * (0..nx).map(|i| vf[i] * g.width[0][i + 2]).sum::<f64>();
+    (len, foot)
+}
+
+/// A Johnson-Cook bar carried by rebar particles (scenes/validation/taylor_42crmo4_particles.toml
+/// at eta 2, 4,212 particles) strikes a rigid wall at 287 m/s and flows plastically (plastic
+/// strain above 1 at the foot). Total energy is conserved to round-off over the 100 us: the
+/// particles take as heat exactly the work the cells' Lagrangian phase did on the bar (pressure,
+/// viscosity, deviatoric stress, hourglass), and the kinetic energy their momentum moves lose
+/// (`particles::mixing_heat`). Before, the particles' own work from their averaged gradients
+/// gained +4% of the energy and the moves lost 2.9% (eta 4, docs/VALIDATION.md "Rebar
+/// particles"). Mass is exact (closed box).
+#[test]
+fn particle_taylor_bar_conserves_energy() {
+    let (mut sim, spec) =
+        scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| s.replace("eta = 4", "eta = 2"));
+    let s0 = sim.running("t").unwrap();
+    let (m0, e0) = (s0.initial.mass, s0.initial.total_energy());
+    let steps = sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    let s = sim.running("t").unwrap();
+    let rb = s.rebar.as_ref().unwrap();
+    let energy = (s.totals().total_energy() - s.energy_unbalanced_total()) / e0 - 1.0;
+    let mass = rel(s.totals().mass, m0);
+    let (len, foot) = taylor_shape(&sim);
+    println!(
+        "{} particles, {steps} steps: energy error {energy:.2e}, mass error {mass:.2e}, largest plastic strain {:.2}, length {:.2} mm, foot {:.2} mm",
+        rb.total,
+        rb.max_plastic_strain,
+        len * 1e3,
+        foot * 1e3
+    );
+    assert!(rb.max_plastic_strain > 1.0, "the bar did not flow: {}", rb.max_plastic_strain);
+    // round-off: 1,600 steps of sums over 4,300 cells and 4,116 particles
+    assert!(energy.abs() < 1e-12, "energy error {energy:e}");
+    assert!(mass.abs() < 1e-12, "mass error {mass:e}");
+}
+
+/// The particle-carried Taylor bar at eta 4 (0.2 mm particles in 0.8 mm cells) against the
+/// code-to-code reference the cell-carried bar meets (issue 3: length within 3% of 26.52 mm,
+/// foot within 5% of 11.15 mm).
+#[test]
+#[ignore = "not met (2026-12-22): length 27.76 mm (+4.7%), foot 8.98 mm (-19%): the foot holds 9-25% void between the particles (docs/VALIDATION.md, Rebar particles)"]
+fn particle_taylor_bar_final_shape() {
+    let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| s);
+    sim.advance_to(spec.end_time, |_, _| true).unwrap();
+    let (len, foot) = taylor_shape(&sim);
+    println!("length {:.2} mm, foot {:.2} mm", len * 1e3, foot * 1e3);
+    assert!((len / 0.02652 - 1.0).abs() < 0.03, "length {len}");
+    assert!((foot / 0.01115 - 1.0).abs() < 0.05, "foot {foot}");
+}

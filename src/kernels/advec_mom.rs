@@ -226,8 +226,12 @@ pub fn update(
 /// (`ke_defect` per unit node mass, from [`update`]: a cell's share is its eighth of the mass
 /// times that).
 /// A negative share (the remap created kinetic energy) is taken from internal energy only down
-/// to zero, and cells holding only dust receive nothing. Returns the change of total energy
-/// these two exceptions cause (J, positive = energy created) so the driver can account for it.
+/// to zero, and cells holding only dust receive nothing. Material carried by rebar particles
+/// receives nothing either (its cell state is rewritten from the particles after the remap, so
+/// heat given to it would be lost): the other materials of its cell share the cell's part, and
+/// where the rebar is the cell's only mass that part is not returned. Returns the change of
+/// total energy these exceptions cause (J, positive = energy created) so the driver can account
+/// for it.
 pub fn kinetic_energy_fix(
     grid: &Grid,
     mats: &mut [MaterialFields],
@@ -236,10 +240,19 @@ pub fn kinetic_energy_fix(
 ) -> crate::exact::ExactSum {
     let mut outs: Vec<Option<Out>> = Vec::new();
     let mut mats_vf: Vec<&[f64]> = Vec::new();
+    // the receiving materials' fraction and density (their cell mass, where rebar shares the
+    // cell), and the particle-carried materials' fractions
+    let mut receivers: Vec<(&[f64], &[f64])> = Vec::new();
+    let mut carried: Vec<&[f64]> = Vec::new();
     for mf in mats.iter_mut() {
-        let crate::fields::MaterialFields { vf, density, sie, .. } = mf;
+        let crate::fields::MaterialFields { vf, density, sie, carried: is_carried, .. } = mf;
+        if *is_carried {
+            carried.push(vf);
+            continue;
+        }
         if !density.is_empty() {
             mats_vf.push(vf);
+            receivers.push((vf, density));
         }
         outs.push(Out::opt(sie));
     }
@@ -264,18 +277,28 @@ pub fn kinetic_energy_fix(
             let e = 0.125 * mc * defect;
             let matter: f64 = mats_vf.iter().map(|v| if v.is_empty() { 1.0 } else { v[c] }).sum();
             if matter < crate::materials::VF_DUST {
-                // dust only: its share is not returned, so the total falls by it
+                // dust only (or rebar alone): its share is not returned, so the total falls by it
                 excess.add(-e);
                 return;
             }
-            let de = e / mc;
+            // the mass that receives it: the cell's, or where rebar shares the cell the others'
+            let m_recv = if carried.iter().any(|v| v[c] > 0.0) {
+                receivers.iter().map(|(v, d)| v[c] * d[c]).sum::<f64>() * grid.volume(i, j, k)
+            } else {
+                mc
+            };
+            if !(m_recv > 0.0) {
+                excess.add(-e);
+                return;
+            }
+            let de = e / m_recv;
             // The same specific increment for every material in the cell; clip at zero energy.
             let mut emin = f64::INFINITY;
             for o in outs.iter().flatten() {
                 emin = emin.min(o.get(c));
             }
             let applied = de.max(-emin.max(0.0));
-            excess.add((applied - de) * mc);
+            excess.add((applied - de) * m_recv);
             for o in outs.iter().flatten() {
                 o.set(c, o.get(c) + applied);
             }

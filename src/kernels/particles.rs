@@ -3,10 +3,12 @@
 //!
 //! * `update` (after the Lagrangian phase of the cells): each particle takes the cells' velocity
 //!   and velocity gradient at its position by overlap-volume weighting (seed Eq. 23; the
-//!   velocity from the node control volumes of the staggered grid, the gradient, the artificial
-//!   viscosity from the cells), updates its own density (volume change), Mie-Grueneisen energy
-//!   and pressure (trapezoidal p dV) and deviatoric stress (Jaumann rate, radial return), and
-//!   moves with the time-centred velocity (seed Eq. 24).
+//!   velocity from the node control volumes of the staggered grid, the gradient from the
+//!   cells), updates its own density (volume change) and deviatoric stress (Jaumann rate,
+//!   radial return), takes as heating its mass share of the work the cells' Lagrangian phase
+//!   did on its material where it overlaps them (so the particles' internal energy changes by
+//!   exactly what the node forces take from the kinetic energy), and moves with the
+//!   time-centred velocity (seed Eq. 24).
 //! * The remap does not advect particle-carried materials: `face_flux` measures the bar volume
 //!   the particles' step takes through each face (split by direction as the sweeps are), the
 //!   other materials share only the rest of the face's volume (`advec_cell::fluxes`), and the
@@ -172,6 +174,11 @@ pub struct Rebar {
     /// Per material: the carried material's cell density at the start of the step (work
     /// array; empty for the others), kg/m^3.
     pub density_before: Vec<Vec<f64>>,
+    /// Per material: the carried material's cell specific internal energy at the start of
+    /// the step (work array; empty for the others), J/kg. What the cells' Lagrangian phase
+    /// adds to it is the work of the node forces on that material, which the particles take
+    /// as their own heating (`particle_step`).
+    pub sie_before: Vec<Vec<f64>>,
     /// Per material: the carried material's cell mass at the start of the step (work array;
     /// empty for the others), kg. The remap does not move it, so it is what the nodes hold of
     /// the bar until `move_momentum` moves it (the remap's volume bookkeeping for the bar can
@@ -182,6 +189,19 @@ pub struct Rebar {
     pub node_mass_change: Vec<f64>,
     /// Rebar momentum moved into each node (work array, zero between calls), kg m/s.
     pub node_momentum_change: [Vec<f64>; 3],
+    /// Rebar mass that left each node at the node's velocity (work array, zero between
+    /// calls), kg.
+    pub node_mass_out: Vec<f64>,
+    /// Kinetic energy the arriving rebar mass brought to each node (work array, zero between
+    /// calls), J.
+    pub node_energy_in: Vec<f64>,
+    /// Kinetic energy each node lost to the mixing of what arrived with what it held, per
+    /// unit of the node's rebar mass after the move (`move_momentum`; work array, zero
+    /// between `mixing_heat` calls), J/kg.
+    pub node_mixing_loss: Vec<f64>,
+    /// Kinetic energy each particle's mass lost when it left its nodes as one parcel (the
+    /// nodes' velocities averaged), J (`move_momentum`, work array).
+    pub parcel_loss: Vec<f64>,
     /// The nodes `move_momentum` touched (work list, reused every step).
     pub touched: Vec<usize>,
     /// Each particle's new state from `update` before it is written back (work array).
@@ -216,6 +236,7 @@ impl Rebar {
             fixed.iter().map(|&f| if f { vec![0.0; grid.cell_len()] } else { Vec::new() }).collect();
         Rebar {
             mass_before: density_before.clone(),
+            sie_before: density_before.clone(),
             density_before,
             before: std::array::from_fn(|d| particles.position[d].clone()),
             total: particles.len(),
@@ -226,6 +247,10 @@ impl Rebar {
             limits: limits(global),
             node_mass_change: vec![0.0; n],
             node_momentum_change: std::array::from_fn(|_| vec![0.0; n]),
+            node_mass_out: vec![0.0; n],
+            node_energy_in: vec![0.0; n],
+            node_mixing_loss: vec![0.0; n],
+            parcel_loss: Vec::new(),
             touched: Vec::new(),
             steps: Vec::new(),
             face_flux: vec![0.0; n],
@@ -246,6 +271,7 @@ pub fn record_start(grid: &Grid, rebar: &mut Rebar, mats: &[MaterialFields]) {
             continue;
         }
         rebar.density_before[m].copy_from_slice(&mf.density);
+        rebar.sie_before[m].copy_from_slice(&mf.sie);
         let mass = &mut rebar.mass_before[m];
         for k in 0..dims[2] {
             for j in 0..dims[1] {
@@ -296,8 +322,8 @@ fn node_ranges(cells: &[std::ops::Range<usize>; 3]) -> [std::ops::Range<usize>; 
 }
 
 /// The particles' Lagrangian step (see the module notes): velocity and velocity gradient from
-/// the cells, density, energy, pressure and deviatoric stress updated, centres moved. `q` is
-/// the cells' artificial viscosity per face direction. Particles whose centre is outside
+/// the cells, density, energy and deviatoric stress updated, centres moved. Particles whose
+/// centre is outside
 /// `owned` (this box's interior faces, m) are left to their owner. Fails on a state that is not
 /// finite or a volume that inverts, naming the particle, its bar and the field (the lowest
 /// such particle index; no particle is then changed).
@@ -313,7 +339,6 @@ pub fn update(
     strengths: &[Strength],
     v0: &[Vec<f64>; 3],
     v1: &[Vec<f64>; 3],
-    q: &[Vec<f64>; 3],
     mats: &[MaterialFields],
     occupied: &[f64],
     owned: &[[f64; 2]; 3],
@@ -321,7 +346,7 @@ pub fn update(
 ) -> Result<()> {
     use rayon::prelude::*;
     let lim = rebar.limits;
-    let Rebar { particles: p, before, density_before, steps, .. } = rebar;
+    let Rebar { particles: p, before, density_before, sie_before, steps, .. } = rebar;
     for d in 0..3 {
         before[d].copy_from_slice(&p.position[d]);
     }
@@ -337,10 +362,10 @@ pub fn update(
         strengths,
         v0,
         v1,
-        q,
         mats,
         occupied,
         density_before,
+        sie_before,
     };
     let particles = &*p;
     let failed = steps
@@ -407,10 +432,10 @@ struct Cells<'a> {
     strengths: &'a [Strength],
     v0: &'a [Vec<f64>; 3],
     v1: &'a [Vec<f64>; 3],
-    q: &'a [Vec<f64>; 3],
     mats: &'a [MaterialFields],
     occupied: &'a [f64],
     density_before: &'a [Vec<f64>],
+    sie_before: &'a [Vec<f64>],
 }
 
 /// The step of particle `n` (owned by this box) from its start-of-step state and the cells.
@@ -425,10 +450,10 @@ fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) ->
         strengths,
         v0,
         v1,
-        q,
         mats,
         occupied,
         density_before: before_density,
+        sie_before,
     } = *cells;
     let x = p.centre(n);
     // the cells' velocity at the particle (node control volumes) at both ends of the step
@@ -437,9 +462,10 @@ fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) ->
     let m = p.material[n];
     let (rho, e) = (p.density[n], p.sie[n]);
     let (rho_now, rho_then) = (&mats[m].density, &before_density[m]);
-    // One pass over the overlapped cells: the time-centred gradient (volume change, work),
-    // the viscosity, the end-of-step gradient (the stress rate; see `strength::update`:
-    // the symplectic pair is neutrally stable) and the cell's volume ratio. The volume
+    // One pass over the overlapped cells: the end-of-step gradient (the stress rate; see
+    // `strength::update`: the symplectic pair is neutrally stable), the cell's volume ratio
+    // from the time-centred gradient, and the specific energy the cells' Lagrangian phase
+    // gave this material (the heating, below). The volume
     // change: where a cell holds the bar with another material and void (a crack opening
     // next to the bar) or the projectile, the rebar's own density change in the cells'
     // Lagrangian phase (`pdv`: the projectile's room is rigid, and after the corrector the
@@ -447,7 +473,7 @@ fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) ->
     // opening concrete or the flow around the nose; elsewhere (the bar alone, the bar with
     // void around it, the bar in intact concrete: all move with the same node velocities)
     // the divergence of the cells' velocity at the particle.
-    let gq = average::<22>(grid, cells, p, n, false, |c| {
+    let gq = average::<11>(grid, cells, p, n, false, |c| {
         let k = c / stride[2];
         let j = (c % stride[2]) / stride[1];
         let i = c % stride[1];
@@ -460,13 +486,21 @@ fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) ->
                     && mats.iter().any(|x| !x.is_void() && !x.carried && x.vf[c] > 0.0)));
         let ratio = if crack { rho_then[c] / rho_now[c] } else { 1.0 + dt * (g[0][0] + g[1][1] + g[2][2]) };
         [
-            g[0][0], g[0][1], g[0][2], g[1][0], g[1][1], g[1][2], g[2][0], g[2][1], g[2][2], q[0][c], q[1][c], q[2][c],
-            h[0][0], h[0][1], h[0][2], h[1][0], h[1][1], h[1][2], h[2][0], h[2][1], h[2][2], ratio,
+            h[0][0],
+            h[0][1],
+            h[0][2],
+            h[1][0],
+            h[1][1],
+            h[1][2],
+            h[2][0],
+            h[2][1],
+            h[2][2],
+            ratio,
+            mats[m].sie[c] - sie_before[m][c],
         ]
     });
-    let g = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
-    let g_end = [[gq[12], gq[13], gq[14]], [gq[15], gq[16], gq[17]], [gq[18], gq[19], gq[20]]];
-    let dilation = gq[21];
+    let g_end = [[gq[0], gq[1], gq[2]], [gq[3], gq[4], gq[5]], [gq[6], gq[7], gq[8]]];
+    let dilation = gq[9];
     let fail = |field: &str, v: f64| {
         CelError::new(
             Status::ErrUnstable,
@@ -486,23 +520,15 @@ fn particle_step(cells: &Cells, p: &Particles, n: usize, lim: &[[f64; 2]; 3]) ->
     if rho1 < rho && crate::materials::eos(&models[m], rho1, e, (0.0, 0.0)).0 < floor {
         rho1 = rho;
     }
-    let dvs = 1.0 / rho1 - 1.0 / rho;
+    // Heating: the work the node forces did on this material in the cells the particle
+    // overlaps (pressure, viscosity, deviatoric stress, hourglass: `pdv`, `strength`,
+    // `hourglass::heat` on the deposited cell state), by mass share. The cells' Lagrangian
+    // phase conserves energy to round-off, so the particles' internal energy then changes by
+    // exactly what the nodes' kinetic energy loses to the bar. (A particle's own p dV, q and
+    // s : grad u from its averaged gradient differ from the cells' at second order, and over
+    // a Taylor impact that gap grew to +4% of the energy.)
     let s: [f64; 6] = std::array::from_fn(|c| p.stress[c][n]);
-    let full = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
-    let mut dev = 0.0;
-    for a in 0..3 {
-        for b in 0..3 {
-            dev += full[a][b] * g[a][b];
-        }
-    }
-    // viscous work per unit mass: each face direction's q on its normal strain
-    let wq = dt * (gq[9] * g[0][0] + gq[10] * g[1][1] + gq[11] * g[2][2]) / rho;
-    let dev = dt * dev / rho;
-    let hist = (0.0, 0.0);
-    let p0 = crate::materials::eos(&models[m], rho, e, hist).0.max(floor);
-    let e_pred = e - p0 * dvs - wq + dev;
-    let p1 = crate::materials::eos(&models[m], rho1, e_pred, hist).0.max(floor);
-    let e1 = e - 0.5 * (p0 + p1) * dvs - wq + dev;
+    let e1 = e + gq[10];
     let (mut stress, mut plastic_strain) = (s, p.plastic_strain[n]);
     let shear = strengths[m].shear_modulus();
     if shear > 0.0 {
@@ -738,6 +764,13 @@ fn node_weights(nodes: &[f64], cells: &std::ops::Range<usize>, x: f64, dl: f64, 
 /// velocity becomes the mass-weighted mean of what it held and what arrived. Node masses are
 /// 1/8 of each cell around the node (`mats` still holds the rebar at its old place). Normal
 /// velocities on symmetry faces stay zero.
+///
+/// The move conserves momentum but not kinetic energy: a particle's mass leaves its nodes as
+/// one parcel at their mass-weighted mean velocity, and each receiving node mixes what arrives
+/// with what it holds (as the remap's momentum transport does, whose defect `advec_mom`
+/// returns as heat). Both losses are recorded, exactly: the parcel's in `parcel_loss`, each
+/// node's per unit of its rebar mass after the move in `node_mixing_loss` (complete at the
+/// nodes a box owns, as the velocities are); [`mixing_heat`] returns them to the particles.
 pub fn move_momentum(
     grid: &Grid,
     bc: &Boundaries,
@@ -746,10 +779,24 @@ pub fn move_momentum(
     vel: &mut [Vec<f64>; 3],
 ) {
     let cells = cell_ranges(grid);
-    let Rebar { particles: p, before, node_mass_change: dm, node_momentum_change: dp, touched, mass_before, .. } =
-        rebar;
+    let Rebar {
+        particles: p,
+        before,
+        node_mass_change: dm,
+        node_momentum_change: dp,
+        node_mass_out: dm_out,
+        node_energy_in: ke_in,
+        node_mixing_loss: loss,
+        parcel_loss,
+        touched,
+        mass_before,
+        fixed,
+        ..
+    } = rebar;
     let ns = grid.nstride();
     touched.clear();
+    parcel_loss.clear();
+    parcel_loss.resize(p.len(), 0.0);
     for n in 0..p.len() {
         let (old, new) = ([before[0][n], before[1][n], before[2][n]], p.centre(n));
         let dl = p.edges(n);
@@ -775,7 +822,7 @@ pub fn move_momentum(
             let hi = (0..5).rev().find(used).map_or(0, |h| h + 1);
             lo..hi.max(lo)
         });
-        let (mut out_m, mut in_w, mut out_p) = (0.0, 0.0, [0.0; 3]);
+        let (mut out_m, mut in_w, mut out_p, mut out_ke, mut parcel_ke) = (0.0, 0.0, [0.0; 3], 0.0, 0.0);
         for pass in 0..2 {
             for c in span[2].clone() {
                 for b in span[1].clone() {
@@ -791,9 +838,11 @@ pub fn move_momentum(
                             let lost = -dw * m;
                             out_m += lost;
                             dm[node] -= lost;
+                            dm_out[node] += lost;
                             for d in 0..3 {
                                 out_p[d] += lost * vel[d][node];
                                 dp[d][node] -= lost * vel[d][node];
+                                out_ke += 0.5 * lost * vel[d][node] * vel[d][node];
                             }
                             touched.push(node);
                         } else if pass == 0 {
@@ -804,6 +853,8 @@ pub fn move_momentum(
                             for d in 0..3 {
                                 dp[d][node] += share * out_p[d];
                             }
+                            // the parcel's kinetic energy, |out_p|^2 / (2 out_m), by share
+                            ke_in[node] += share * parcel_ke;
                             touched.push(node);
                         }
                     }
@@ -811,6 +862,10 @@ pub fn move_momentum(
             }
             if in_w <= 0.0 {
                 break;
+            }
+            if pass == 0 && out_m > 0.0 {
+                parcel_ke = 0.5 * (out_p[0] * out_p[0] + out_p[1] * out_p[1] + out_p[2] * out_p[2]) / out_m;
+                parcel_loss[n] = out_ke - parcel_ke;
             }
         }
     }
@@ -820,7 +875,7 @@ pub fn move_momentum(
     let cs = grid.cstride();
     for &node in touched.iter() {
         let (k, j, i) = (node / ns[2], (node % ns[2]) / ns[1], node % ns[1]);
-        let mut mass = 0.0;
+        let (mut mass, mut mass_rebar) = (0.0, 0.0);
         for dk in 0..2 {
             for dj in 0..2 {
                 for di in 0..2 {
@@ -835,14 +890,23 @@ pub fn move_momentum(
                     let c = ci + cj * cs[1] + ck * cs[2];
                     let v = grid.volume(ci, cj, ck);
                     for (m, mf) in mats.iter().enumerate().filter(|(_, m)| !m.is_void()) {
-                        mass += if mf.carried { mass_before[m][c] } else { mf.vf_at(c) * mf.density[c] * v };
+                        let mm = if mf.carried { mass_before[m][c] } else { mf.vf_at(c) * mf.density[c] * v };
+                        mass += mm;
+                        if fixed[m] {
+                            mass_rebar += mm;
+                        }
                     }
                 }
             }
         }
-        let mass = 0.125 * mass;
+        let (mass, mass_rebar) = (0.125 * mass, 0.125 * mass_rebar);
         let after = mass + dm[node];
         let idx = [i, j, k];
+        // kinetic energy before: what stayed (at the node's velocity) and what arrived
+        let mut ke = ke_in[node];
+        for d in 0..3 {
+            ke += 0.5 * (mass - dm_out[node]) * vel[d][node] * vel[d][node];
+        }
         for d in 0..3 {
             let wall = (0..2).any(|side| {
                 let face = if side == 0 { grid.nrange(d).start } else { grid.nrange(d).end - 1 };
@@ -857,8 +921,51 @@ pub fn move_momentum(
                 vel[d][node] += (dp[d][node] - dm[node] * vel[d][node]) / after;
             }
             dp[d][node] = 0.0;
+            ke -= 0.5 * after * vel[d][node] * vel[d][node];
         }
+        let rebar_after = mass_rebar + dm[node];
+        loss[node] = if rebar_after > 0.0 { ke / rebar_after } else { 0.0 };
         dm[node] = 0.0;
+        dm_out[node] = 0.0;
+        ke_in[node] = 0.0;
+    }
+}
+
+/// Returns the kinetic energy [`move_momentum`] lost to the particles as internal energy: each
+/// particle its own parcel's loss, and each node's loss shared among the particles by their
+/// mass at the node after the move (the node weights at their new places). Every box holding
+/// a particle computes the same heat, given `node_mixing_loss` valid in the ghost layers (the
+/// driver exchanges it), so the particles' copies stay identical.
+pub fn mixing_heat(grid: &Grid, rebar: &mut Rebar) {
+    let cells = cell_ranges(grid);
+    let Rebar { particles: p, node_mixing_loss: loss, parcel_loss, touched, .. } = rebar;
+    let ns = grid.nstride();
+    for n in 0..p.len() {
+        let x = p.centre(n);
+        let dl = p.edges(n);
+        let mut first = [0usize; 3];
+        let mut w = [[0.0; 5]; 3];
+        for d in 0..3 {
+            let nodes = &grid.nodes[d];
+            let r = &cells[d];
+            let lo = x[d] - 0.5 * dl[d];
+            let c = (nodes[r.start..=r.end].partition_point(|&v| v <= lo).saturating_sub(1) + r.start).min(r.end - 1);
+            first[d] = c;
+            w[d] = node_weights(nodes, r, x[d], dl[d], c);
+        }
+        let mut per_mass = 0.0;
+        for (c, wc) in w[2].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+            for (b, wb) in w[1].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                for (a, wa) in w[0].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                    let node = (first[0] + a) + (first[1] + b) * ns[1] + (first[2] + c) * ns[2];
+                    per_mass += wa * wb * wc * loss[node];
+                }
+            }
+        }
+        p.sie[n] += parcel_loss[n] / p.mass[n] + per_mass;
+    }
+    for &node in touched.iter() {
+        loss[node] = 0.0;
     }
 }
 
