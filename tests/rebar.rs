@@ -211,18 +211,6 @@ fn projectile_strikes_bar_without_embedding() {
     assert!(rb.max_displacement > 0.01, "the bar must be pushed (displacement {} m)", rb.max_displacement);
 }
 
-/// The Taylor bar's length (steel fraction summed along the axis column) and foot diameter
-/// (twice the fraction summed along x in the first cell layer), m: the measure of
-/// tests/solids.rs `taylor`.
-fn taylor_shape(sim: &Simulation) -> (f64, f64) {
-    let g = &sim.running("t").unwrap().grid;
-    let [nx, ny, nz] = g.cells;
-    let vf = field(sim, "volume_fraction/steel");
-    let len: f64 = (0..nz).map(|k| vf[nx * ny * k] * g.width[2][k + 2]).sum();
-    let foot: f64 = 2.0 * (0..nx).map(|i| vf[i] * g.width[0][i + 2]).sum::<f64>();
-    (len, foot)
-}
-
 /// A Johnson-Cook bar carried by rebar particles (scenes/validation/taylor_42crmo4_particles.toml
 /// at eta 2, 4,212 particles) strikes a rigid wall at 287 m/s and flows plastically (plastic
 /// strain above 1 at the foot). Total energy is conserved to round-off over the 100 us: the
@@ -242,7 +230,7 @@ fn particle_taylor_bar_conserves_energy() {
     let rb = s.rebar.as_ref().unwrap();
     let energy = (s.totals().total_energy() - s.energy_unbalanced_total()) / e0 - 1.0;
     let mass = rel(s.totals().mass, m0);
-    let (len, foot) = taylor_shape(&sim);
+    let (len, foot) = taylor(&sim);
     println!(
         "{} particles, {steps} steps: energy error {energy:.2e}, mass error {mass:.2e}, largest plastic strain {:.2}, length {:.2} mm, foot {:.2} mm",
         rb.total,
@@ -264,7 +252,7 @@ fn particle_taylor_bar_conserves_energy() {
 fn particle_taylor_bar_final_shape() {
     let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| s);
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
-    let (len, foot) = taylor_shape(&sim);
+    let (len, foot) = taylor(&sim);
     println!("length {:.2} mm, foot {:.2} mm", len * 1e3, foot * 1e3);
     assert!((len / 0.02652 - 1.0).abs() < 0.03, "length {len}");
     assert!((foot / 0.01115 - 1.0).abs() < 0.05, "foot {foot}");

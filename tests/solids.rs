@@ -93,18 +93,6 @@ end_time = 1.0e-4
     assert!(((cx - exact) / h).abs() <= 0.1 && ((cy - exact) / h).abs() <= 0.1, "centroid ({cx}, {cy})");
 }
 
-/// (final length, foot diameter) of the quarter Taylor bar, from the steel volume fraction along
-/// the axis column and along the first row on the wall.
-fn taylor(sim: &cel3d::sim::Simulation) -> (f64, f64) {
-    let g = &sim.running("t").unwrap().grid;
-    let [nx, ny, _] = g.cells;
-    let vf = field(sim, "volume_fraction/steel");
-    let (dx, dz) = (g.width[0][2], g.width[2][2]);
-    let len: f64 = (0..g.cells[2]).map(|k| vf[nx * ny * k]).sum::<f64>() * dz;
-    let foot: f64 = 2.0 * (0..nx).map(|i| vf[i]).sum::<f64>() * dx;
-    (len, foot)
-}
-
 /// Reduced Taylor bar (42CrMo4 at 0.8 mm cells, R0 / 4; the acceptance is asserted at 0.4 mm in
 /// the ignored test below): the bar's interior stays solid. Along the axis, more than 3 cells
 /// below the top, the steel fraction stays above 1 - `VF_SURFACE` (void below that is a trace

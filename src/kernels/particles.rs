@@ -756,6 +756,13 @@ fn node_weights(nodes: &[f64], cells: &std::ops::Range<usize>, x: f64, dl: f64, 
     w
 }
 
+/// The cell of the domain range `r` holding coordinate `lo` (the first of a particle's node
+/// weight span, `node_weights`); below or above the range, its first or last cell.
+#[inline]
+fn first_cell(nodes: &[f64], r: &std::ops::Range<usize>, lo: f64) -> usize {
+    (nodes[r.start..=r.end].partition_point(|&v| v <= lo).saturating_sub(1) + r.start).min(r.end - 1)
+}
+
 /// Moves the rebar's share of the node masses from the particles' places at the start of the
 /// step to their new places, with its momentum: each particle's mass leaves the nodes whose
 /// share falls at those nodes' own velocity (so their velocity is unchanged, nothing is
@@ -808,7 +815,7 @@ pub fn move_momentum(
             let nodes = &grid.nodes[d];
             let lo = old[d].min(new[d]) - 0.5 * dl[d];
             let r = &cells[d];
-            let c = (nodes[r.start..=r.end].partition_point(|&v| v <= lo).saturating_sub(1) + r.start).min(r.end - 1);
+            let c = first_cell(nodes, r, lo);
             first[d] = c;
             wo[d] = node_weights(nodes, r, old[d], dl[d], c);
             wn[d] = node_weights(nodes, r, new[d], dl[d], c);
@@ -949,7 +956,7 @@ pub fn mixing_heat(grid: &Grid, rebar: &mut Rebar) {
             let nodes = &grid.nodes[d];
             let r = &cells[d];
             let lo = x[d] - 0.5 * dl[d];
-            let c = (nodes[r.start..=r.end].partition_point(|&v| v <= lo).saturating_sub(1) + r.start).min(r.end - 1);
+            let c = first_cell(nodes, r, lo);
             first[d] = c;
             w[d] = node_weights(nodes, r, x[d], dl[d], c);
         }

@@ -71,3 +71,15 @@ pub fn void_and_steel(cells: [usize; 3], h: f64, velocity: [f64; 3]) -> (Simulat
         .unwrap();
     (s, void, steel)
 }
+
+/// (final length, foot diameter) of the quarter Taylor bar, from the steel volume fraction along
+/// the axis column and along the first row on the wall.
+pub fn taylor(sim: &cel3d::sim::Simulation) -> (f64, f64) {
+    let g = &sim.running("t").unwrap().grid;
+    let [nx, ny, _] = g.cells;
+    let vf = field(sim, "volume_fraction/steel");
+    let (dx, dz) = (g.width[0][2], g.width[2][2]);
+    let len: f64 = (0..g.cells[2]).map(|k| vf[nx * ny * k]).sum::<f64>() * dz;
+    let foot: f64 = 2.0 * (0..nx).map(|i| vf[i]).sum::<f64>() * dx;
+    (len, foot)
+}
