@@ -59,6 +59,16 @@ pub enum VelocityInit {
     },
 }
 
+impl VelocityInit {
+    /// The field's velocity at point `x` (m), m/s.
+    pub fn at(&self, x: [f64; 3]) -> [f64; 3] {
+        let VelocityInit::Radial { centre, speed } = self;
+        let p = [x[0] - centre[0], x[1] - centre[1], x[2] - centre[2]];
+        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+        std::array::from_fn(|d| if r > 0.0 { speed * p[d] / r } else { 0.0 })
+    }
+}
+
 /// An energy deposit applied after the regions (e.g. the Sedov point blast).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Deposit {
@@ -739,7 +749,9 @@ impl Simulation {
         solver.rebar.as_mut().unwrap().total = total;
         solver.refresh_velocity0();
         let mut rb = solver.rebar.take().unwrap();
-        particles::take_velocity(&solver.grid, &mut rb, &solver.fields.velocity0, &owned);
+        particles::paint_velocity(&solver.grid, &mut rb, &solver.fields.velocity0, &owned, |x| {
+            self.painted_velocity(&solver.grid, x)
+        });
         solver.rebar = Some(rb);
         // the boxes' particles that reach their neighbours' (each box then holds them once)
         solver.migrate_particles();
@@ -748,10 +760,37 @@ impl Simulation {
         let mats = &mut solver.fields.mats;
         particles::deposit(&solver.grid, rb, mats);
         particles::fill_remainder(&solver.grid, &rb.fixed, rb.void, &solver.models, mats, true);
+        particles::start_velocity(&solver.grid, rb, &solver.fields.mats, &mut solver.fields.velocity0);
         if self.comm.is_root() {
             log::info!("rebar: {} bars, {} particles (eta {})", spec.bars.len(), rb.total, spec.eta);
         }
+        solver.refresh_velocity0();
         Ok(())
+    }
+
+    /// The initial velocity painted at point `x` (m): the last region holding it (a region
+    /// given by a per-cell fraction array holds the points of the cells it fills at least half),
+    /// then the velocity fields; `None` where no region holds it and no field is given (m/s).
+    fn painted_velocity(&self, grid: &Grid, x: [f64; 3]) -> Option<[f64; 3]> {
+        let cell: Option<[usize; 3]> = (0..3)
+            .map(|d| {
+                let r = grid.irange(d);
+                let nodes = &grid.nodes[d][r.start..=r.end];
+                let i = nodes.partition_point(|&v| v <= x[d]);
+                (i >= 1 && i < nodes.len()).then(|| r.start + i - 1)
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(|v| [v[0], v[1], v[2]]);
+        let holds = |r: &Region| match (&r.shape, cell) {
+            (Shape::Fractions(_), Some([i, j, k])) => r.shape.fraction(grid, i, j, k, 1) >= 0.5,
+            (Shape::Fractions(_), None) => false,
+            (s, _) => s.contains(x),
+        };
+        let mut u = self.regions.iter().rev().find(|r| holds(r)).map(|r| r.velocity);
+        for v in &self.velocity_init {
+            u = Some(v.at(x));
+        }
+        u
     }
 
     /// Builds the solver of a checkpointed run: allocates as `initialize` does, then lets `load`
@@ -1051,16 +1090,13 @@ impl Simulation {
         // every rank stops on the first rank's error (no rank is left waiting in a collective)
         self.comm.agree(gap_error)?;
         for v in &self.velocity_init {
-            let VelocityInit::Radial { centre, speed } = v;
             for k in grid.nrange(2) {
                 for j in grid.nrange(1) {
                     for i in grid.nrange(0) {
-                        let p =
-                            [grid.nodes[0][i] - centre[0], grid.nodes[1][j] - centre[1], grid.nodes[2][k] - centre[2]];
-                        let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
+                        let u = v.at([grid.nodes[0][i], grid.nodes[1][j], grid.nodes[2][k]]);
                         let n = grid.n(i, j, k);
                         for d in 0..3 {
-                            f.velocity0[d][n] = if r > 0.0 { speed * p[d] / r } else { 0.0 };
+                            f.velocity0[d][n] = u[d];
                         }
                     }
                 }

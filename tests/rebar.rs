@@ -244,13 +244,48 @@ fn particle_taylor_bar_conserves_energy() {
     assert!(mass.abs() < 1e-12, "mass error {mass:e}");
 }
 
-/// The particle-carried Taylor bar at eta 4 (0.2 mm particles in 0.8 mm cells) against the
-/// code-to-code reference the cell-carried bar meets (issue 3: length within 3% of 26.52 mm,
-/// foot within 5% of 11.15 mm).
+/// A bar painted with a velocity starts with its mass times that velocity: the particle Taylor
+/// bar (eta 2), lifted two cells off the wall (whose nodes are held at rest and would take
+/// the bottom half cell of the bar's mass out of the count), at initialisation holds momentum
+/// -m v along z and kinetic energy m v^2 / 2, with m the particles' mass (to round-off). The
+/// nodes just outside the painted cylinder hold part of the bar's mass; before they took the
+/// particles' momentum they were left at rest, and the bar started with 13.9% too little
+/// kinetic energy (eta 4), which made it 4.7% too long at the end (docs/VALIDATION.md, Rebar
+/// particles).
 #[test]
-#[ignore = "not met (2026-12-22): length 27.76 mm (+4.7%), foot 8.98 mm (-19%): the foot holds 9-25% void between the particles (docs/VALIDATION.md, Rebar particles)"]
+fn painted_bar_starts_with_its_mass_times_its_velocity() {
+    let (sim, _) = scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| {
+        s.replace("eta = 4", "eta = 2")
+            .replace("base = [0.0, 0.0, 0.0]", "base = [0.0, 0.0, 0.0016]")
+            .replace("start = [0.0, 0.0, 0.0]", "start = [0.0, 0.0, 0.0016]")
+            .replace("end = [0.0, 0.0, 0.0324]", "end = [0.0, 0.0, 0.0332]")
+            .replace("axis = [0.0, 0.0, 0.0324]", "axis = [0.0, 0.0, 0.0316]")
+    });
+    let s = sim.running("t").unwrap();
+    let t = s.totals();
+    let p = &s.rebar.as_ref().unwrap().particles;
+    let m: f64 = p.mass.iter().sum();
+    let v = 287.0;
+    // the velocities against the cells' (nodes') mass; that mass against the particles' (the
+    // deposit's round-off, as in the mapping tests)
+    let dm = t.mass / m - 1.0;
+    let (dp, de) = (t.momentum[2] / (-t.mass * v) - 1.0, t.kinetic_energy / (0.5 * t.mass * v * v) - 1.0);
+    println!("bar mass {m:.6e} kg (cells {dm:.2e} off): momentum error {dp:.2e}, kinetic energy error {de:.2e}");
+    // sums over 4,212 particles and ~2,000 nodes: round-off
+    assert!(dm.abs() < 1e-12, "cell mass {} against the particles' {m}", t.mass);
+    assert!(dp.abs() < 1e-12, "momentum {} against {}", t.momentum[2], -t.mass * v);
+    assert!(de.abs() < 1e-12, "kinetic energy {} against {}", t.kinetic_energy, 0.5 * t.mass * v * v);
+}
+
+/// The particle-carried Taylor bar at eta 4 on 0.4 mm cells (0.1 mm particles, 261,468 in the
+/// quarter) against the code-to-code reference the cell-carried bar meets at the same cells
+/// (issue 3: length within 3% of 26.52 mm, foot within 5% of 11.15 mm).
+#[test]
+#[ignore = "long validation run (2,670 s on one thread): met since 2026-12-24 (length 26.37 mm, -0.6%; foot 10.90 mm, -2.2%; at 0.8 mm cells 26.62 / 10.31 mm, the cell-carried bar's 26.47 / 10.30)"]
 fn particle_taylor_bar_final_shape() {
-    let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| s);
+    let (mut sim, spec) = scene_sim("scenes/validation/taylor_42crmo4_particles.toml", 2, |s| {
+        s.replace("cells = 10 }", "cells = 20 }").replace("cells = 43 }", "cells = 86 }")
+    });
     sim.advance_to(spec.end_time, |_, _| true).unwrap();
     let (len, foot) = taylor(&sim);
     println!("length {:.2} mm, foot {:.2} mm", len * 1e3, foot * 1e3);

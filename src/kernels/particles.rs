@@ -627,6 +627,96 @@ pub fn take_velocity(grid: &Grid, rebar: &mut Rebar, vel: &[Vec<f64>; 3], owned:
     }
 }
 
+/// Sets the particles' painted velocity at initialisation: each particle this box owns takes
+/// `painted(centre)` where that gives one (the velocity of the last region holding its centre,
+/// as a node no mass touches takes it), else the nodes' velocity at it (seed Eq. 23).
+pub fn paint_velocity(
+    grid: &Grid,
+    rebar: &mut Rebar,
+    vel: &[Vec<f64>; 3],
+    owned: &[[f64; 2]; 3],
+    painted: impl Fn([f64; 3]) -> Option<[f64; 3]>,
+) {
+    take_velocity(grid, rebar, vel, owned);
+    let lim = rebar.limits;
+    let p = &mut rebar.particles;
+    for n in 0..p.len() {
+        let x = p.centre(n);
+        if let Some(u) = painted(x).filter(|_| owns(x, owned, &lim)) {
+            for d in 0..3 {
+                p.velocity[d][n] = u[d];
+            }
+        }
+    }
+}
+
+/// Gives the nodes the particles' momentum at initialisation (after [`deposit`]): each node's
+/// velocity becomes (m_other v + sum of the particles' share of the node mass times their
+/// velocity) / (m_other + the particles' share), with m_other the node's share (1/8 of each
+/// cell around it) of the other materials' mass and v its painted velocity. The bar then
+/// starts with its mass times its velocity: a node just outside a bar painted with a velocity
+/// holds part of the bar's mass but lay outside the painted shape, and left at rest it took
+/// 13% of a Taylor bar's kinetic energy away in the first microsecond. Where no particle
+/// reaches a node its velocity is unchanged. Covers this box's interior nodes (the caller
+/// refreshes the ghosts).
+pub fn start_velocity(grid: &Grid, rebar: &Rebar, mats: &[MaterialFields], vel: &mut [Vec<f64>; 3]) {
+    let cells = cell_ranges(grid);
+    let p = &rebar.particles;
+    let ns = grid.nstride();
+    let nn = vel[0].len();
+    let mut mass = vec![0.0; nn];
+    // per node: the particles' share of its mass, and of their momentum relative to the node
+    let mut mom: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; nn]);
+    for n in 0..p.len() {
+        let (first, w) = node_span(grid, &cells, p.centre(n), p.edges(n));
+        for (c, wc) in w[2].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+            for (b, wb) in w[1].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                for (a, wa) in w[0].iter().enumerate().filter(|(_, w)| **w != 0.0) {
+                    let node = (first[0] + a) + (first[1] + b) * ns[1] + (first[2] + c) * ns[2];
+                    let m = wa * wb * wc * p.mass[n];
+                    mass[node] += m;
+                    for d in 0..3 {
+                        mom[d][node] += m * (p.velocity[d][n] - vel[d][node]);
+                    }
+                }
+            }
+        }
+    }
+    let inside: [std::ops::Range<usize>; 3] = std::array::from_fn(|d| grid.domain_cells(d));
+    for k in grid.nrange(2) {
+        for j in grid.nrange(1) {
+            for i in grid.nrange(0) {
+                let node = grid.n(i, j, k);
+                if mass[node] <= 0.0 {
+                    continue;
+                }
+                let mut other = 0.0;
+                for dk in 0..2 {
+                    for dj in 0..2 {
+                        for di in 0..2 {
+                            let (ci, cj, ck) = (i - 1 + di, j - 1 + dj, k - 1 + dk);
+                            if !(inside[0].contains(&ci) && inside[1].contains(&cj) && inside[2].contains(&ck)) {
+                                continue;
+                            }
+                            let c = grid.c(ci, cj, ck);
+                            let v = grid.volume(ci, cj, ck);
+                            for mf in mats.iter().filter(|m| !m.is_void() && !m.carried) {
+                                other += mf.vf_at(c) * mf.density[c] * v;
+                            }
+                        }
+                    }
+                }
+                // as an increment on the painted velocity, so particles that move with it leave
+                // it unchanged to the last bit
+                let other = 0.125 * other;
+                for d in 0..3 {
+                    vel[d][node] += mom[d][node] / (other + mass[node]);
+                }
+            }
+        }
+    }
+}
+
 /// Keeps the particles out of the rigid projectile: a particle whose centre the step moved
 /// inside the body (`inside(x)` < 0: the signed distance, m) is put back on its surface along
 /// the distance's gradient (the body's outward normal). Only the centres of the particles
@@ -754,6 +844,27 @@ fn node_weights(nodes: &[f64], cells: &std::ops::Range<usize>, x: f64, dl: f64, 
         }
     }
     w
+}
+
+/// Per axis, the first node of particle `n`'s node weight span and its weights
+/// ([`node_weights`]) at centre `x`, over the cells `cells`.
+#[inline]
+fn node_span(
+    grid: &Grid,
+    cells: &[std::ops::Range<usize>; 3],
+    x: [f64; 3],
+    dl: [f64; 3],
+) -> ([usize; 3], [[f64; 5]; 3]) {
+    let mut first = [0usize; 3];
+    let mut w = [[0.0; 5]; 3];
+    for d in 0..3 {
+        let nodes = &grid.nodes[d];
+        let r = &cells[d];
+        let c = first_cell(nodes, r, x[d] - 0.5 * dl[d]);
+        first[d] = c;
+        w[d] = node_weights(nodes, r, x[d], dl[d], c);
+    }
+    (first, w)
 }
 
 /// The cell of the domain range `r` holding coordinate `lo` (the first of a particle's node
@@ -948,18 +1059,7 @@ pub fn mixing_heat(grid: &Grid, rebar: &mut Rebar) {
     let Rebar { particles: p, node_mixing_loss: loss, parcel_loss, touched, .. } = rebar;
     let ns = grid.nstride();
     for n in 0..p.len() {
-        let x = p.centre(n);
-        let dl = p.edges(n);
-        let mut first = [0usize; 3];
-        let mut w = [[0.0; 5]; 3];
-        for d in 0..3 {
-            let nodes = &grid.nodes[d];
-            let r = &cells[d];
-            let lo = x[d] - 0.5 * dl[d];
-            let c = first_cell(nodes, r, lo);
-            first[d] = c;
-            w[d] = node_weights(nodes, r, x[d], dl[d], c);
-        }
+        let (first, w) = node_span(grid, &cells, p.centre(n), p.edges(n));
         let mut per_mass = 0.0;
         for (c, wc) in w[2].iter().enumerate().filter(|(_, w)| **w != 0.0) {
             for (b, wb) in w[1].iter().enumerate().filter(|(_, w)| **w != 0.0) {
