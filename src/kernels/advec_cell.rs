@@ -521,7 +521,7 @@ crate::simd::wide_kernel! {
 /// [`van_leer`] as selects, with no branch (the same bits): the form the loops compiled for
 /// wide vectors use (`simd`).
 #[inline(always)]
-fn van_leer_select(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
+pub(crate) fn van_leer_select(diff_upwind: f64, diff_downwind: f64, sigma: f64) -> f64 {
     let v = van_leer_monotone(diff_upwind, diff_downwind, sigma);
     if diff_upwind * diff_downwind > 0.0 { v } else { 0.0 }
 }

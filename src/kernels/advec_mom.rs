@@ -7,7 +7,7 @@
 //! minus the change of its own kinetic energy, is returned to the internal energy of the 8
 //! cells around it in proportion to their mass, so total energy is conserved to round-off.
 
-use super::advec_cell::van_leer;
+use super::advec_cell::van_leer_select;
 use crate::fields::MaterialFields;
 use crate::kernels::halo::{Boundaries, BoundaryKind};
 use crate::mesh::{GHOST, Grid};
@@ -104,6 +104,43 @@ pub fn node_mass(
     });
 }
 
+crate::simd::wide_kernel! {
+    /// The momentum and kinetic-energy fluxes through a row of node faces (the same operations
+    /// as the per-node form with branches, as selects): `flux` the node mass fluxes, `pre` the
+    /// pre-sweep node masses at offsets 0 and +1 along the sweep, `vel` per component the node
+    /// velocities at offsets -1, 0, +1, +2; the donor is the node below the face when the
+    /// flux goes up (upwind -1, downwind +1), else the node above (upwind +2, downwind 0).
+    fn flux_row(
+        flux: &[f64],
+        pre: [&[f64]; 2],
+        vel: [[&[f64]; 4]; 3],
+        mom_out: [&mut [f64]; 3],
+        ke_out: &mut [f64],
+    ) {
+        let len = ke_out.len();
+        let flux = &flux[..len];
+        let [pre0, pre1] = pre.map(|p| &p[..len]);
+        let vel = vel.map(|c| c.map(|r| &r[..len]));
+        let [m0, m1, m2] = mom_out;
+        let mom_out = [&mut m0[..len], &mut m1[..len], &mut m2[..len]];
+        for t in 0..len {
+            let nf = flux[t];
+            let up = nf > 0.0;
+            let m = if up { pre0[t] } else { pre1[t] };
+            let sigma = if m > 0.0 { (nf.abs() / m).min(1.0) } else { 1.0 };
+            let mut ke = 0.0;
+            for d in 0..3 {
+                let [um, u0, u1, u2] = vel[d].map(|r| r[t]);
+                let (donor, upwind, downwind) = if up { (u0, um, u1) } else { (u1, u2, u0) };
+                let adv = donor + van_leer_select(donor - upwind, downwind - donor, sigma);
+                mom_out[d][t] = nf * adv;
+                ke += adv * adv;
+            }
+            ke_out[t] = 0.5 * nf * ke;
+        }
+    }
+}
+
 /// Momentum and kinetic-energy fluxes between nodes, then the velocity update of the interior
 /// nodes; writes each node's kinetic energy defect per unit of its post-sweep mass (J/kg, 0
 /// where that mass is 0: one division per node, not one per cell and node in the fix).
@@ -131,22 +168,14 @@ pub fn update(
                 let (n0, len) = (grid.n(ir.start, j, k), ir.len());
                 // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
                 let (mom_row, ke_row) = unsafe { (mo.each_ref().map(|o| o.slice(n0, len)), ko.slice(n0, len)) };
-                for (t, &nf) in node_flux[n0..n0 + len].iter().enumerate() {
-                    let n = (n0 + t) as isize;
-                    let (donor, upwind, downwind) =
-                        if nf > 0.0 { (n, n - ns, n + ns) } else { (n + ns, n + 2 * ns, n) };
-                    let (donor, upwind, downwind) = (donor as usize, upwind as usize, downwind as usize);
-                    let sigma = if mass_pre[donor] > 0.0 { (nf.abs() / mass_pre[donor]).min(1.0) } else { 1.0 };
-                    let mut ke = 0.0;
-                    for d in 0..3 {
-                        let u = &v[d];
-                        let lim = van_leer(u[donor] - u[upwind], u[downwind] - u[donor], sigma);
-                        let adv = u[donor] + lim;
-                        mom_row[d][t] = nf * adv;
-                        ke += adv * adv;
-                    }
-                    ke_row[t] = 0.5 * nf * ke;
+                let ns = ns as usize;
+                // the row's nodes at offsets -1, 0, +1, +2 along dir
+                fn at(a: &[f64], n0: usize, ns: usize, o: usize, len: usize) -> &[f64] {
+                    &a[n0 + o * ns - ns..n0 + o * ns - ns + len]
                 }
+                let at = |a, o| at(a, n0, ns, o, len);
+                let vel_rows = [0, 1, 2].map(|d| [0, 1, 2, 3].map(|o| at(&v[d], o)));
+                flux_row(true, &node_flux[n0..n0 + len], [at(mass_pre, 1), at(mass_pre, 2)], vel_rows, mom_row, ke_row);
             }
         });
     }
@@ -156,18 +185,24 @@ pub fn update(
     let mf = &*mom_flux;
     let g = GHOST;
     let ir = grid.nrange(0);
+    let wall_at = |d: usize, idx: usize| {
+        (bc[d][0] == BoundaryKind::Symmetry && idx == g)
+            || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d])
+    };
+    let ns = ns as usize;
     for_planes(grid.nrange(2), |k| {
         for j in grid.nrange(1) {
             let (n0, len) = (grid.n(ir.start, j, k), ir.len());
             // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
             let (vel_row, defect_row) = unsafe { (vo.each_ref().map(|o| o.slice(n0, len)), dd.slice(n0, len)) };
-            for t in 0..len {
+            // The general update of one node (t along the row), with the bounds and the walls.
+            let node = |t: usize, vel_row: &mut [&mut [f64]; 3], defect_row: &mut [f64]| {
                 let (i, n) = (ir.start + t, n0 + t);
-                let up = n - ns as usize;
+                let up = n - ns;
                 let (mpre, mpost) = (mass_pre[n], mass_post[n]);
                 if mpost <= 0.0 {
                     defect_row[t] = 0.0;
-                    continue;
+                    return;
                 }
                 let (mut ke_old, mut ke_new) = (0.0, 0.0);
                 let (nf_in, nf_out) = (node_flux[up], node_flux[n]);
@@ -184,8 +219,7 @@ pub fn update(
                 // residue it can even come out negative: then u0 carries no information.)
                 // one division per node (the velocities and the defect are per unit of mpost)
                 let per_mass = 1.0 / mpost;
-                let outflow = nf_out.max(0.0) + (-nf_in).max(0.0);
-                let emptied = mpre <= 0.0 || outflow > mpre || mpost < 1e-3 * (mpre + nf_in.abs() + nf_out.abs());
+                let emptied = emptied(mpre, mpost, nf_in, nf_out);
                 for d in 0..3 {
                     let u0 = vel_row[d][t];
                     let mut u1 = (u0 * mpre + mf[d][up] - mf[d][n]) * per_mass;
@@ -206,10 +240,7 @@ pub fn update(
                             0.0
                         };
                     }
-                    let idx = [i, j, k][d];
-                    let wall = (bc[d][0] == BoundaryKind::Symmetry && idx == g)
-                        || (bc[d][1] == BoundaryKind::Symmetry && idx == g + grid.cells[d]);
-                    if wall {
+                    if wall_at(d, [i, j, k][d]) {
                         u1 = 0.0;
                     }
                     ke_old += u0 * u0;
@@ -217,9 +248,92 @@ pub fn update(
                     vel_row[d][t] = u1;
                 }
                 defect_row[t] = (0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new) * per_mass;
+            };
+            let mut vel_row = vel_row;
+            if wall_at(1, j) || wall_at(2, k) {
+                for t in 0..len {
+                    node(t, &mut vel_row, defect_row);
+                }
+                continue;
+            }
+            // Elsewhere the plain update as selects (wide vectors, `simd`), leaving the nodes
+            // that need the general form (emptied or without mass, or on an x wall) as they
+            // were; then those nodes (the same bits as the general form everywhere).
+            let skip =
+                [g, g + grid.cells[0]].map(|i| if wall_at(0, i) { i.wrapping_sub(ir.start) } else { usize::MAX });
+            // the row's nodes, and the nodes one below along the sweep
+            let (here, below) = (n0..n0 + len, n0 - ns..n0 - ns + len);
+            velocity_row(
+                true,
+                [&mass_pre[here.clone()], &mass_post[here.clone()]],
+                [&node_flux[below.clone()], &node_flux[here.clone()]],
+                [0, 1, 2].map(|d| [&mf[d][below.clone()], &mf[d][here.clone()]]),
+                [&ke_flux[below.clone()], &ke_flux[here.clone()]],
+                skip,
+                &mut vel_row,
+                defect_row,
+            );
+            for t in 0..len {
+                let n = n0 + t;
+                if special(mass_pre[n], mass_post[n], node_flux[n - ns], node_flux[n], t, skip) {
+                    node(t, &mut vel_row, defect_row);
+                }
             }
         }
     });
+}
+
+/// True where the sweep (nearly) empties a node (see [`update`]): its velocity is then bounded.
+#[inline(always)]
+fn emptied(mpre: f64, mpost: f64, nf_in: f64, nf_out: f64) -> bool {
+    let outflow = nf_out.max(0.0) + (-nf_in).max(0.0);
+    (mpre <= 0.0) | (outflow > mpre) | (mpost < 1e-3 * (mpre + nf_in.abs() + nf_out.abs()))
+}
+
+/// True where a node needs [`update`]'s general form: no mass after the sweep, emptied, or at
+/// row position `skip` (an x wall).
+#[inline(always)]
+fn special(mpre: f64, mpost: f64, nf_in: f64, nf_out: f64, t: usize, skip: [usize; 2]) -> bool {
+    !(mpost > 0.0) | emptied(mpre, mpost, nf_in, nf_out) | (t == skip[0]) | (t == skip[1])
+}
+
+crate::simd::wide_kernel! {
+    /// [`update`]'s plain velocity and defect update of a row of nodes, as selects: `mass` the
+    /// nodes' mass before and after the sweep, and per face below and at each node (`[in,
+    /// out]`) the node mass flux, the momentum fluxes per component and the kinetic-energy
+    /// flux. Nodes that are [`special`] keep their velocity and defect (the caller updates them).
+    fn velocity_row(
+        mass: [&[f64]; 2],
+        flux: [&[f64]; 2],
+        mom: [[&[f64]; 2]; 3],
+        ke: [&[f64]; 2],
+        skip: [usize; 2],
+        vel: &mut [&mut [f64]; 3],
+        defect: &mut [f64],
+    ) {
+        let len = defect.len();
+        let [pre, post] = mass.map(|m| &m[..len]);
+        let [f_in, f_out] = flux.map(|f| &f[..len]);
+        let mom = mom.map(|c| c.map(|r| &r[..len]));
+        let [ke_in, ke_out] = ke.map(|r| &r[..len]);
+        let [v0, v1, v2] = vel;
+        let vel = [&mut v0[..len], &mut v1[..len], &mut v2[..len]];
+        for t in 0..len {
+            let (mpre, mpost) = (pre[t], post[t]);
+            let per_mass = 1.0 / mpost;
+            let keep = special(mpre, mpost, f_in[t], f_out[t], t, skip);
+            let (mut ke_old, mut ke_new) = (0.0, 0.0);
+            for d in 0..3 {
+                let u0 = vel[d][t];
+                let u1 = (u0 * mpre + mom[d][0][t] - mom[d][1][t]) * per_mass;
+                ke_old += u0 * u0;
+                ke_new += u1 * u1;
+                vel[d][t] = if keep { u0 } else { u1 };
+            }
+            let e = (0.5 * mpre * ke_old + ke_in[t] - ke_out[t] - 0.5 * mpost * ke_new) * per_mass;
+            defect[t] = if keep { defect[t] } else { e };
+        }
+    }
 }
 
 /// Returns each node's kinetic energy defect to the internal energy of its 8 cells, by mass
@@ -305,4 +419,81 @@ pub fn kinetic_energy_fix(
         });
     });
     unbalanced
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::advec_cell::van_leer;
+    use crate::simd::samples;
+
+    /// The momentum-flux and velocity-update rows, as selects and in their AVX2 copies (where
+    /// the CPU has it), give the bits of the per-node branching form they replace, for inputs
+    /// that include signed zeros, infinities and NaN (compared as bits); nodes the general form
+    /// must update ([`special`]) are left as they were.
+    #[test]
+    fn momentum_rows_give_the_branching_forms_bits() {
+        let len = 61;
+        let col = |s: u64| samples(len, s);
+        let (flux, pre0, pre1) = (col(1), col(2), col(3));
+        let vel: [[Vec<f64>; 4]; 3] =
+            std::array::from_fn(|d| std::array::from_fn(|o| col(10 + 4 * d as u64 + o as u64)));
+        let vel_refs = [0, 1, 2].map(|d| [0, 1, 2, 3].map(|o| &vel[d][o][..]));
+        for wide in [true, false] {
+            let mut mom: [Vec<f64>; 3] = std::array::from_fn(|_| vec![0.0; len]);
+            let mut ke = vec![0.0; len];
+            let [a, b, c] = &mut mom;
+            flux_row(wide, &flux, [&pre0, &pre1], vel_refs, [a, b, c], &mut ke);
+            for t in 0..len {
+                let nf = flux[t];
+                let m = if nf > 0.0 { pre0[t] } else { pre1[t] };
+                let sigma = if m > 0.0 { (nf.abs() / m).min(1.0) } else { 1.0 };
+                let mut k = 0.0;
+                for d in 0..3 {
+                    let [um, u0, u1, u2] = [0, 1, 2, 3].map(|o| vel[d][o][t]);
+                    let (donor, upwind, downwind) = if nf > 0.0 { (u0, um, u1) } else { (u1, u2, u0) };
+                    let adv = donor + van_leer(donor - upwind, downwind - donor, sigma);
+                    assert_eq!(mom[d][t].to_bits(), (nf * adv).to_bits(), "momentum flux {d}, node {t}, wide {wide}");
+                    k += adv * adv;
+                }
+                assert_eq!(ke[t].to_bits(), (0.5 * nf * k).to_bits(), "kinetic flux, node {t}, wide {wide}");
+            }
+        }
+        let (pre, post, f_in, f_out, ke_in, ke_out) = (col(40), col(41), col(42), col(43), col(44), col(45));
+        let mom: [[Vec<f64>; 2]; 3] =
+            std::array::from_fn(|d| std::array::from_fn(|s| col(50 + 2 * d as u64 + s as u64)));
+        let mom_refs = [0, 1, 2].map(|d| [&mom[d][0][..], &mom[d][1][..]]);
+        let (v_start, defect_start): ([Vec<f64>; 3], Vec<f64>) = (std::array::from_fn(|d| col(60 + d as u64)), col(63));
+        let skip = [3, usize::MAX];
+        for wide in [true, false] {
+            let [mut a, mut b, mut c] = v_start.clone();
+            let mut defect = defect_start.clone();
+            let mut vel = [&mut a[..], &mut b[..], &mut c[..]];
+            velocity_row(
+                wide,
+                [&pre, &post],
+                [&f_in, &f_out],
+                mom_refs,
+                [&ke_in, &ke_out],
+                skip,
+                &mut vel,
+                &mut defect,
+            );
+            for t in 0..len {
+                let keep = special(pre[t], post[t], f_in[t], f_out[t], t, skip);
+                let (mut ke_old, mut ke_new) = (0.0, 0.0);
+                for d in 0..3 {
+                    let u0 = v_start[d][t];
+                    let u1 = (u0 * pre[t] + mom[d][0][t] - mom[d][1][t]) * (1.0 / post[t]);
+                    ke_old += u0 * u0;
+                    ke_new += u1 * u1;
+                    let want = if keep { u0 } else { u1 };
+                    assert_eq!(vel[d][t].to_bits(), want.to_bits(), "velocity {d}, node {t}, wide {wide}");
+                }
+                let e = (0.5 * pre[t] * ke_old + ke_in[t] - ke_out[t] - 0.5 * post[t] * ke_new) * (1.0 / post[t]);
+                let want = if keep { defect_start[t] } else { e };
+                assert_eq!(defect[t].to_bits(), want.to_bits(), "defect, node {t}, wide {wide}");
+            }
+        }
+    }
 }
