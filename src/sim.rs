@@ -772,19 +772,18 @@ impl Simulation {
     /// given by a per-cell fraction array holds the points of the cells it fills at least half),
     /// then the velocity fields; `None` where no region holds it and no field is given (m/s).
     fn painted_velocity(&self, grid: &Grid, x: [f64; 3]) -> Option<[f64; 3]> {
-        let cell: Option<[usize; 3]> = (0..3)
-            .map(|d| {
-                let r = grid.irange(d);
-                let nodes = &grid.nodes[d][r.start..=r.end];
-                let i = nodes.partition_point(|&v| v <= x[d]);
-                (i >= 1 && i < nodes.len()).then(|| r.start + i - 1)
-            })
-            .collect::<Option<Vec<_>>>()
-            .map(|v| [v[0], v[1], v[2]]);
-        let holds = |r: &Region| match (&r.shape, cell) {
-            (Shape::Fractions(_), Some([i, j, k])) => r.shape.fraction(grid, i, j, k, 1) >= 0.5,
-            (Shape::Fractions(_), None) => false,
-            (s, _) => s.contains(x),
+        // the interior cell holding x, per axis (None outside this box)
+        let cell = |d: usize| {
+            let r = grid.irange(d);
+            let i = grid.nodes[d][r.start..=r.end].partition_point(|&v| v <= x[d]);
+            (i >= 1 && i <= r.len()).then(|| r.start + i - 1)
+        };
+        let holds = |r: &Region| match &r.shape {
+            Shape::Fractions(_) => match (cell(0), cell(1), cell(2)) {
+                (Some(i), Some(j), Some(k)) => r.shape.fraction(grid, i, j, k, 1) >= 0.5,
+                _ => false,
+            },
+            s => s.contains(x),
         };
         let mut u = self.regions.iter().rev().find(|r| holds(r)).map(|r| r.velocity);
         for v in &self.velocity_init {

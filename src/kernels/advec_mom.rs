@@ -170,12 +170,9 @@ pub fn update(
                 let (mom_row, ke_row) = unsafe { (mo.each_ref().map(|o| o.slice(n0, len)), ko.slice(n0, len)) };
                 let ns = ns as usize;
                 // the row's nodes at offsets -1, 0, +1, +2 along dir
-                fn at(a: &[f64], n0: usize, ns: usize, o: usize, len: usize) -> &[f64] {
-                    &a[n0 + o * ns - ns..n0 + o * ns - ns + len]
-                }
-                let at = |a, o| at(a, n0, ns, o, len);
-                let vel_rows = [0, 1, 2].map(|d| [0, 1, 2, 3].map(|o| at(&v[d], o)));
-                flux_row(true, &node_flux[n0..n0 + len], [at(mass_pre, 1), at(mass_pre, 2)], vel_rows, mom_row, ke_row);
+                let at = |o: usize| n0 + o * ns - ns..n0 + o * ns - ns + len;
+                let vel_rows = [0, 1, 2].map(|d| [0, 1, 2, 3].map(|o| &v[d][at(o)]));
+                flux_row(true, &node_flux[at(1)], [&mass_pre[at(1)], &mass_pre[at(2)]], vel_rows, mom_row, ke_row);
             }
         });
     }
@@ -194,7 +191,7 @@ pub fn update(
         for j in grid.nrange(1) {
             let (n0, len) = (grid.n(ir.start, j, k), ir.len());
             // SAFETY: row (j, k) of plane k belongs to this task alone (`par`).
-            let (vel_row, defect_row) = unsafe { (vo.each_ref().map(|o| o.slice(n0, len)), dd.slice(n0, len)) };
+            let (mut vel_row, defect_row) = unsafe { (vo.each_ref().map(|o| o.slice(n0, len)), dd.slice(n0, len)) };
             // The general update of one node (t along the row), with the bounds and the walls.
             let node = |t: usize, vel_row: &mut [&mut [f64]; 3], defect_row: &mut [f64]| {
                 let (i, n) = (ir.start + t, n0 + t);
@@ -249,7 +246,6 @@ pub fn update(
                 }
                 defect_row[t] = (0.5 * mpre * ke_old + ke_flux[up] - ke_flux[n] - 0.5 * mpost * ke_new) * per_mass;
             };
-            let mut vel_row = vel_row;
             if wall_at(1, j) || wall_at(2, k) {
                 for t in 0..len {
                     node(t, &mut vel_row, defect_row);

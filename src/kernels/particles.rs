@@ -611,23 +611,7 @@ pub fn face_flux(grid: &Grid, rebar: &mut Rebar, dir: usize, swept: [bool; 3]) {
     }
 }
 
-/// Sets the velocity of every particle this box owns to the nodes' velocity at it (seed Eq. 23),
-/// at initialisation.
-pub fn take_velocity(grid: &Grid, rebar: &mut Rebar, vel: &[Vec<f64>; 3], owned: &[[f64; 2]; 3]) {
-    let nodes = node_ranges(&cell_ranges(grid));
-    let lim = rebar.limits;
-    let p = &mut rebar.particles;
-    for n in 0..p.len() {
-        if owns(p.centre(n), owned, &lim) {
-            let u = average::<3>(grid, &nodes, p, n, true, |c| [vel[0][c], vel[1][c], vel[2][c]]);
-            for d in 0..3 {
-                p.velocity[d][n] = u[d];
-            }
-        }
-    }
-}
-
-/// Sets the particles' painted velocity at initialisation: each particle this box owns takes
+/// Sets the particles' velocity at initialisation: each particle this box owns takes
 /// `painted(centre)` where that gives one (the velocity of the last region holding its centre,
 /// as a node no mass touches takes it), else the nodes' velocity at it (seed Eq. 23).
 pub fn paint_velocity(
@@ -637,12 +621,14 @@ pub fn paint_velocity(
     owned: &[[f64; 2]; 3],
     painted: impl Fn([f64; 3]) -> Option<[f64; 3]>,
 ) {
-    take_velocity(grid, rebar, vel, owned);
+    let nodes = node_ranges(&cell_ranges(grid));
     let lim = rebar.limits;
     let p = &mut rebar.particles;
     for n in 0..p.len() {
         let x = p.centre(n);
-        if let Some(u) = painted(x).filter(|_| owns(x, owned, &lim)) {
+        if owns(x, owned, &lim) {
+            let u = painted(x)
+                .unwrap_or_else(|| average::<3>(grid, &nodes, p, n, true, |c| [vel[0][c], vel[1][c], vel[2][c]]));
             for d in 0..3 {
                 p.velocity[d][n] = u[d];
             }
